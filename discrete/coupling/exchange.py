@@ -19,15 +19,16 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from discrete.lbm.kernels import JIT, _CX, _CY, _CZ, _W
+from discrete.lbm.kernels import JIT, _CX, _CY, _CZ, _W, node_moments
 from discrete.lbm.links import _wrap, link_lever
 
 
 @nb.njit(**JIT)
-def cover_uncover_impulse(f, n, shape, periodic, old_owner, owner, centres, out):
+def cover_uncover_impulse(f, layout, shape, periodic, old_owner, owner, centres, out):
     """Impulse (Jx, Jy, Jz, Tx, Ty, Tz) on each sphere from the nodes it covered (``+``
     their momentum) and uncovered (``-`` the refilled momentum) in the last re-flagging;
-    ``f`` holds the populations after the refill; ``out`` (ns, 6) is overwritten.  Returns
+    ``f`` holds the populations after the refill (in ``layout``, kernels.slot); ``out``
+    (ns, 6) is overwritten.  Returns
     the number of covered and uncovered nodes."""
     nx, ny, nz = shape[0], shape[1], shape[2]
     out[:] = 0.0
@@ -48,14 +49,7 @@ def cover_uncover_impulse(f, n, shape, periodic, old_owner, owner, centres, out)
             nunc += 1
         else:
             continue
-        jx = 0.0
-        jy = 0.0
-        jz = 0.0
-        for q in range(19):
-            fq = f[q * n + k]
-            jx += _CX[q] * fq
-            jy += _CY[q] * fq
-            jz += _CZ[q] * fq
+        _, jx, jy, jz = node_moments(f, k, layout, nx, ny, nz)
         iz = k % nz
         iy = (k // nz) % ny
         ix = k // (ny * nz)
@@ -72,19 +66,20 @@ def cover_uncover_impulse(f, n, shape, periodic, old_owner, owner, centres, out)
 
 
 @nb.njit(**JIT)
-def fluid_momentum(f, n, owner):
-    """Total lattice momentum ``sum over fluid nodes of sum_i c_i f_i`` (stored populations)."""
+def fluid_momentum(f, layout, shape, owner):
+    """Total lattice momentum ``sum over fluid nodes of sum_i c_i f_i^c`` (post-collision
+    populations in ``layout``)."""
+    nx, ny, nz = shape[0], shape[1], shape[2]
     jx = 0.0
     jy = 0.0
     jz = 0.0
     for k in range(owner.size):
         if owner[k] != -1:
             continue
-        for q in range(19):
-            fq = f[q * n + k]
-            jx += _CX[q] * fq
-            jy += _CY[q] * fq
-            jz += _CZ[q] * fq
+        _, ax, ay, az = node_moments(f, k, layout, nx, ny, nz)
+        jx += ax
+        jy += ay
+        jz += az
     return np.array([jx, jy, jz])
 
 

@@ -197,8 +197,9 @@ class CoupledModel:
             warnings.simplefilter("ignore", UserWarning)
             lbm.set_spheres(dem.x, self.radius_fluid, dem.v, dem.w, self.lattice_body)
         if self.mapped and self.params.moving_boundary_impulse:
-            X.cover_uncover_impulse(lbm.f.reshape(-1), lbm.n, lbm.array_shape, lbm.periodic,
-                                    old, lbm.owner, lbm._spheres.centres, self.impulse)
+            X.cover_uncover_impulse(lbm.populations.reshape(-1), lbm.layout, lbm.array_shape,
+                                    lbm.periodic, old, lbm.owner, lbm._spheres.centres,
+                                    self.impulse)
         else:                                # the first placement is initialisation
             self.impulse[:] = 0.0
         if self.params.reference_pressure:
@@ -303,8 +304,9 @@ class CoupledModel:
     def fluid_momentum(self) -> np.ndarray:
         """Total fluid momentum [kg m/s] held by the stored populations on fluid nodes."""
         u = self.lbm.units
-        return X.fluid_momentum(self.lbm.f.reshape(-1), self.lbm.n, self.lbm.owner) * (
-            u.force * u.dt)
+        lbm = self.lbm
+        return X.fluid_momentum(lbm.populations.reshape(-1), lbm.layout, lbm.array_shape,
+                                lbm.owner) * (u.force * u.dt)
 
     def grain_momentum(self) -> np.ndarray:
         """Total momentum [kg m/s] of the mobile free spheres and clumps."""

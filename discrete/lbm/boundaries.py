@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 
-from discrete.lbm.kernels import JIT, node_moments
+from discrete.lbm.kernels import JIT, node_density, node_moments, physical_index
 from discrete.lbm.lattice import C, OPPOSITE, Q, W, mirror
 
 KINDS = ("no_slip", "moving", "free_slip", "navier_slip")
@@ -96,6 +96,15 @@ class WallLinks:
     slip_node2: np.ndarray
     slip_axis: np.ndarray    # wall-normal axis of each Navier-slip wall node
 
+    def physical(self, layout: int, shape) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``target``, ``src_bounce``, ``src_specular`` as stored indices in ``layout``
+        (:func:`discrete.lbm.kernels.slot`), computed once per layout."""
+        cache = self.__dict__.setdefault("_physical", {})
+        if layout not in cache:
+            cache[layout] = tuple(physical_index(v, layout, shape)
+                                  for v in (self.target, self.src_bounce, self.src_specular))
+        return cache[layout]
+
 
 def build_wall_links(walls, shape, layer, velocity_scale: float) -> WallLinks:
     """Links for ``walls`` on an array of ``shape`` nodes; ``layer[a]`` is 1 where axis ``a``
@@ -154,22 +163,21 @@ def build_wall_links(walls, shape, layer, velocity_scale: float) -> WallLinks:
 
 
 @nb.njit(parallel=True, **JIT)
-def apply_wall_links(f, target, src_bounce, src_specular, node, momentum, r, n):
-    """Write the ghost slots of every wall link into ``f`` (post-collision populations)."""
+def apply_wall_links(f, layout, nx, ny, nz, target, src_bounce, src_specular, node, momentum,
+                     r):
+    """Write the ghost slots of every wall link into ``f`` (post-collision populations in
+    ``layout``; ``target`` and the sources are stored indices, :meth:`WallLinks.physical`)."""
     for m in nb.prange(target.size):
         rho = 1.0
         if momentum[m] != 0.0:
-            k = node[m]
-            rho = 0.0
-            for i in range(19):
-                rho += f[i * n + k]
+            rho = node_density(f, node[m], layout, nx, ny, nz)
         f[target[m]] = (r[m] * f[src_bounce[m]] + (1.0 - r[m]) * f[src_specular[m]]
                         + momentum[m] * rho)
 
 
 @nb.njit(**JIT)
-def _tangential_velocity(f, k, n, axis, gx, gy, gz, out):
-    rho, jx, jy, jz = node_moments(f, k, n)
+def _tangential_velocity(f, k, layout, nx, ny, nz, axis, gx, gy, gz, out):
+    rho, jx, jy, jz = node_moments(f, k, layout, nx, ny, nz)
     out[0] = jx / rho - 0.5 * gx
     out[1] = jy / rho - 0.5 * gy
     out[2] = jz / rho - 0.5 * gz
@@ -178,8 +186,8 @@ def _tangential_velocity(f, k, n, axis, gx, gy, gz, out):
 
 
 @nb.njit(parallel=True, **JIT)
-def navier_slip_update(f, n, node1, node2, axis, slip_link, r, nu, csmag2, gx, gy, gz,
-                       r_out):
+def navier_slip_update(f, layout, nx, ny, nz, node1, node2, axis, slip_link, r, nu, csmag2, gx,
+                       gy, gz, r_out):
     """Set the bounce-back fraction ``r_1`` of every Navier-slip link (spec section 4).
 
     ``gamma_w = |u_t(node2) - u_t(node1)| / dx`` (the shear between the first two fluid nodes),
@@ -190,8 +198,8 @@ def navier_slip_update(f, n, node1, node2, axis, slip_link, r, nu, csmag2, gx, g
     for m in nb.prange(node1.size):
         u1 = np.empty(3)
         u2 = np.empty(3)
-        rho = _tangential_velocity(f, node1[m], n, axis[m], gx, gy, gz, u1)
-        _tangential_velocity(f, node2[m], n, axis[m], gx, gy, gz, u2)
+        rho = _tangential_velocity(f, node1[m], layout, nx, ny, nz, axis[m], gx, gy, gz, u1)
+        _tangential_velocity(f, node2[m], layout, nx, ny, nz, axis[m], gx, gy, gz, u2)
         gam = np.sqrt((u2[0] - u1[0]) ** 2 + (u2[1] - u1[1]) ** 2 + (u2[2] - u1[2]) ** 2)
         tau_w = rho * (csmag2 * gam + nu) * gam
         if tau_w > 0.0:

@@ -12,7 +12,7 @@ I = " " * 4
 def main() -> str:
     L = []
     for i in range(19):
-        L.append(f"f{i} = load_src(fs, _U(s{i}))")
+        L.append(f"f{i} = load_src(fs, _U(ld[{i}] + z))")
     L.append("rho = " + " + ".join(f"f{i}" for i in range(19)))
     for a, n in enumerate("xyz"):
         terms = "".join((" + " if C[i, a] > 0 else " - ") + f"f{i}" for i in range(19) if C[i, a])
@@ -44,13 +44,13 @@ def main() -> str:
     L.append("r2 = om * rho * (1.0 / 36.0)")
     L.append("q1 = om_m * rho * (1.0 / 18.0)")
     L.append("q2 = om_m * rho * (1.0 / 36.0)")
-    L.append("store_dst(fd, _U(o), (1.0 - om) * f0 + r0 * base - (1.0 / 3.0) * fo * ug, 0)")
+    L.append("store_dst(fd, _U(st[0] + z), (1.0 - om) * f0 + r0 * base - (1.0 / 3.0) * fo * ug, 0)")
     for i in range(1, 19, 2):
         k = 1 if i < 7 else 2
         cu = " + ".join(f"u{'xyz'[a]}" if C[i, a] > 0 else f"-u{'xyz'[a]}" for a in range(3) if C[i, a])
         cg = " + ".join(f"g{'xyz'[a]}" if C[i, a] > 0 else f"-g{'xyz'[a]}" for a in range(3) if C[i, a])
         w = "(1.0 / 18.0)" if k == 1 else "(1.0 / 36.0)"
-        L.append(f"_pair(fd, o, sf, {i}, {i + 1}, f{i}, f{i + 1}, {cu}, {cg}, r{k}, q{k}, {w}, fo, "
+        L.append(f"_pair(fd, st[{i}] + z, st[{i + 1}] + z, {i}, {i + 1}, f{i}, f{i + 1}, {cu}, {cg}, r{k}, q{k}, {w}, fo, "
                  f"fo_m, ug, base, a, b)".replace("+ -", "- "))
     return "\n".join(I + ln for ln in L)
 

@@ -39,39 +39,39 @@ JIT = dict(cache=True, fastmath=True, error_model="numpy")
 
 
 @nb.njit(inline="always", **JIT)
-def _pair(fd, o, sf, i, j, fi, fj, cu, cg, r, r_m, w, fo, fo_m, ug, base, a, b):
-    """Collide the opposite pair ``i``, ``j = i + 1`` (``cu = c_i . u``, ``cg = c_i . g``):
-    the equilibrium and Guo terms split into parts even (relaxed with ``om``: ``r``, ``fo``)
-    and odd (``om_m``: ``r_m``, ``fo_m``) in ``c_i``; ``a = 1 - (om + om_m) / 2`` and
-    ``b = (om_m - om) / 2`` act on the populations (BGK: ``om_m = om``, ``b = 0``)."""
+def _pair(fd, di, dj, i, j, fi, fj, cu, cg, r, r_m, w, fo, fo_m, ug, base, a, b):
+    """Collide the opposite pair ``i``, ``j = i + 1`` (``cu = c_i . u``, ``cg = c_i . g``)
+    and store the results at the flat offsets ``di`` and ``dj``: the equilibrium and Guo
+    terms split into parts even (relaxed with ``om``: ``r``, ``fo``) and odd (``om_m``:
+    ``r_m``, ``fo_m``) in ``c_i``; ``a = 1 - (om + om_m) / 2`` and ``b = (om_m - om) / 2``
+    act on the populations (BGK: ``om_m = om``, ``b = 0``)."""
     sym = r * (base + 4.5 * cu * cu) + w * fo * (3.0 * cu * cg - ug)
     asy = 3.0 * r_m * cu + w * fo_m * cg
-    store_dst(fd, _U(o + i * sf), a * fi + b * fj + sym + asy, i)
-    store_dst(fd, _U(o + j * sf), a * fj + b * fi + sym - asy, j)
+    store_dst(fd, _U(di), a * fi + b * fj + sym + asy, i)
+    store_dst(fd, _U(dj), a * fj + b * fi + sym - asy, j)
 
 
 @nb.njit(inline="always", **JIT)
-def _node(fs, fd, s0, s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12, s13, s14, s15, s16,
-          s17, s18, o, sf, tau0, csmag2, gx, gy, gz, lam, trt):
-    f0 = load_src(fs, _U(s0))
-    f1 = load_src(fs, _U(s1))
-    f2 = load_src(fs, _U(s2))
-    f3 = load_src(fs, _U(s3))
-    f4 = load_src(fs, _U(s4))
-    f5 = load_src(fs, _U(s5))
-    f6 = load_src(fs, _U(s6))
-    f7 = load_src(fs, _U(s7))
-    f8 = load_src(fs, _U(s8))
-    f9 = load_src(fs, _U(s9))
-    f10 = load_src(fs, _U(s10))
-    f11 = load_src(fs, _U(s11))
-    f12 = load_src(fs, _U(s12))
-    f13 = load_src(fs, _U(s13))
-    f14 = load_src(fs, _U(s14))
-    f15 = load_src(fs, _U(s15))
-    f16 = load_src(fs, _U(s16))
-    f17 = load_src(fs, _U(s17))
-    f18 = load_src(fs, _U(s18))
+def _node(fs, fd, ld, st, z, tau0, csmag2, gx, gy, gz, lam, trt):
+    f0 = load_src(fs, _U(ld[0] + z))
+    f1 = load_src(fs, _U(ld[1] + z))
+    f2 = load_src(fs, _U(ld[2] + z))
+    f3 = load_src(fs, _U(ld[3] + z))
+    f4 = load_src(fs, _U(ld[4] + z))
+    f5 = load_src(fs, _U(ld[5] + z))
+    f6 = load_src(fs, _U(ld[6] + z))
+    f7 = load_src(fs, _U(ld[7] + z))
+    f8 = load_src(fs, _U(ld[8] + z))
+    f9 = load_src(fs, _U(ld[9] + z))
+    f10 = load_src(fs, _U(ld[10] + z))
+    f11 = load_src(fs, _U(ld[11] + z))
+    f12 = load_src(fs, _U(ld[12] + z))
+    f13 = load_src(fs, _U(ld[13] + z))
+    f14 = load_src(fs, _U(ld[14] + z))
+    f15 = load_src(fs, _U(ld[15] + z))
+    f16 = load_src(fs, _U(ld[16] + z))
+    f17 = load_src(fs, _U(ld[17] + z))
+    f18 = load_src(fs, _U(ld[18] + z))
     rho = f0 + f1 + f2 + f3 + f4 + f5 + f6 + f7 + f8 + f9 + f10 + f11 + f12 + f13 + f14 + f15 + f16 + f17 + f18
     jx = f1 - f2 + f7 - f8 + f9 - f10 + f11 - f12 + f13 - f14
     jy = f3 - f4 + f7 - f8 - f9 + f10 + f15 - f16 + f17 - f18
@@ -101,55 +101,92 @@ def _node(fs, fd, s0, s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12, s13, s1
     r2 = om * rho * (1.0 / 36.0)
     q1 = om_m * rho * (1.0 / 18.0)
     q2 = om_m * rho * (1.0 / 36.0)
-    store_dst(fd, _U(o), (1.0 - om) * f0 + r0 * base - (1.0 / 3.0) * fo * ug, 0)
-    _pair(fd, o, sf, 1, 2, f1, f2, ux, gx, r1, q1, (1.0 / 18.0), fo, fo_m, ug, base, a, b)
-    _pair(fd, o, sf, 3, 4, f3, f4, uy, gy, r1, q1, (1.0 / 18.0), fo, fo_m, ug, base, a, b)
-    _pair(fd, o, sf, 5, 6, f5, f6, uz, gz, r1, q1, (1.0 / 18.0), fo, fo_m, ug, base, a, b)
-    _pair(fd, o, sf, 7, 8, f7, f8, ux + uy, gx + gy, r2, q2, (1.0 / 36.0), fo, fo_m, ug, base, a, b)
-    _pair(fd, o, sf, 9, 10, f9, f10, ux - uy, gx - gy, r2, q2, (1.0 / 36.0), fo, fo_m, ug, base, a, b)
-    _pair(fd, o, sf, 11, 12, f11, f12, ux + uz, gx + gz, r2, q2, (1.0 / 36.0), fo, fo_m, ug, base, a, b)
-    _pair(fd, o, sf, 13, 14, f13, f14, ux - uz, gx - gz, r2, q2, (1.0 / 36.0), fo, fo_m, ug, base, a, b)
-    _pair(fd, o, sf, 15, 16, f15, f16, uy + uz, gy + gz, r2, q2, (1.0 / 36.0), fo, fo_m, ug, base, a, b)
-    _pair(fd, o, sf, 17, 18, f17, f18, uy - uz, gy - gz, r2, q2, (1.0 / 36.0), fo, fo_m, ug, base, a, b)
+    store_dst(fd, _U(st[0] + z), (1.0 - om) * f0 + r0 * base - (1.0 / 3.0) * fo * ug, 0)
+    _pair(fd, st[1] + z, st[2] + z, 1, 2, f1, f2, ux, gx, r1, q1, (1.0 / 18.0), fo, fo_m, ug, base, a, b)
+    _pair(fd, st[3] + z, st[4] + z, 3, 4, f3, f4, uy, gy, r1, q1, (1.0 / 18.0), fo, fo_m, ug, base, a, b)
+    _pair(fd, st[5] + z, st[6] + z, 5, 6, f5, f6, uz, gz, r1, q1, (1.0 / 18.0), fo, fo_m, ug, base, a, b)
+    _pair(fd, st[7] + z, st[8] + z, 7, 8, f7, f8, ux + uy, gx + gy, r2, q2, (1.0 / 36.0), fo, fo_m, ug, base, a, b)
+    _pair(fd, st[9] + z, st[10] + z, 9, 10, f9, f10, ux - uy, gx - gy, r2, q2, (1.0 / 36.0), fo, fo_m, ug, base, a, b)
+    _pair(fd, st[11] + z, st[12] + z, 11, 12, f11, f12, ux + uz, gx + gz, r2, q2, (1.0 / 36.0), fo, fo_m, ug, base, a, b)
+    _pair(fd, st[13] + z, st[14] + z, 13, 14, f13, f14, ux - uz, gx - gz, r2, q2, (1.0 / 36.0), fo, fo_m, ug, base, a, b)
+    _pair(fd, st[15] + z, st[16] + z, 15, 16, f15, f16, uy + uz, gy + gz, r2, q2, (1.0 / 36.0), fo, fo_m, ug, base, a, b)
+    _pair(fd, st[17] + z, st[18] + z, 17, 18, f17, f18, uy - uz, gy - gz, r2, q2, (1.0 / 36.0), fo, fo_m, ug, base, a, b)
 
 
 @nb.njit(inline="always", **JIT)
-def _sources(x, xm, xp, y, ym, yp, sf, sq, nz):
-    """Flat offsets (without z) of the 19 pulled populations of row (x, y)."""
+def _positions(x, xm, xp, y, ym, yp, sq, nz):
+    """Flat node offsets (without z) of ``x - c_i`` for the 19 directions of row (x, y)."""
     return ((x * sq + y * nz),
-            (sf + xm * sq + y * nz), (2 * sf + xp * sq + y * nz),
-            (3 * sf + x * sq + ym * nz), (4 * sf + x * sq + yp * nz),
-            (5 * sf + x * sq + y * nz - 1), (6 * sf + x * sq + y * nz + 1),
-            (7 * sf + xm * sq + ym * nz), (8 * sf + xp * sq + yp * nz),
-            (9 * sf + xm * sq + yp * nz), (10 * sf + xp * sq + ym * nz),
-            (11 * sf + xm * sq + y * nz - 1), (12 * sf + xp * sq + y * nz + 1),
-            (13 * sf + xm * sq + y * nz + 1), (14 * sf + xp * sq + y * nz - 1),
-            (15 * sf + x * sq + ym * nz - 1), (16 * sf + x * sq + yp * nz + 1),
-            (17 * sf + x * sq + ym * nz + 1), (18 * sf + x * sq + yp * nz - 1))
+            (xm * sq + y * nz), (xp * sq + y * nz),
+            (x * sq + ym * nz), (x * sq + yp * nz),
+            (x * sq + y * nz - 1), (x * sq + y * nz + 1),
+            (xm * sq + ym * nz), (xp * sq + yp * nz),
+            (xm * sq + yp * nz), (xp * sq + ym * nz),
+            (xm * sq + y * nz - 1), (xp * sq + y * nz + 1),
+            (xm * sq + y * nz + 1), (xp * sq + y * nz - 1),
+            (x * sq + ym * nz - 1), (x * sq + yp * nz + 1),
+            (x * sq + ym * nz + 1), (x * sq + yp * nz - 1))
 
 
 @nb.njit(inline="always", **JIT)
-def _wrap_z(s, z, nz):
-    """Offsets at z = 0 or z = nz - 1, where the z-neighbour wraps around."""
-    lo = nz if z == 0 else 0          # c_z = +1 pulls from z - 1
-    hi = -nz if z == nz - 1 else 0    # c_z = -1 pulls from z + 1
-    return (s[0] + z, s[1] + z, s[2] + z, s[3] + z, s[4] + z, s[5] + z + lo, s[6] + z + hi,
-            s[7] + z, s[8] + z, s[9] + z, s[10] + z, s[11] + z + lo, s[12] + z + hi,
-            s[13] + z + hi, s[14] + z + lo, s[15] + z + lo, s[16] + z + hi, s[17] + z + hi,
-            s[18] + z + lo)
+def _wrap_z(p, z, nz):
+    """Positions of node z of the row, with the z-neighbour wrapped at z = 0 and nz - 1."""
+    lo = nz if z == 0 else 0          # c_z = +1: x - c_i lies at z - 1
+    hi = -nz if z == nz - 1 else 0    # c_z = -1: x - c_i lies at z + 1
+    return (p[0] + z, p[1] + z, p[2] + z, p[3] + z, p[4] + z, p[5] + z + lo, p[6] + z + hi,
+            p[7] + z, p[8] + z, p[9] + z, p[10] + z, p[11] + z + lo, p[12] + z + hi,
+            p[13] + z + hi, p[14] + z + lo, p[15] + z + lo, p[16] + z + hi, p[17] + z + hi,
+            p[18] + z + lo)
 
 
 @nb.njit(**JIT)
-def _node_tuple(fs, fd, t, o, sf, tau0, csmag2, gx, gy, gz, lam, trt):
-    _node(fs, fd, t[0], t[1], t[2], t[3], t[4], t[5], t[6], t[7], t[8], t[9], t[10], t[11],
-          t[12], t[13], t[14], t[15], t[16], t[17], t[18], o, sf, tau0, csmag2, gx, gy, gz,
-          lam, trt)
+def _swap(p):
+    """The tuple with every opposite pair (i, i + 1) exchanged."""
+    return (p[0], p[2], p[1], p[4], p[3], p[6], p[5], p[8], p[7], p[10], p[9], p[12], p[11],
+            p[14], p[13], p[16], p[15], p[18], p[17])
+
+
+@nb.njit(**JIT)
+def _planes(p, sf):
+    """``i * sf + p[i]``: offsets ``p`` placed in direction plane ``i``."""
+    return (p[0], sf + p[1], 2 * sf + p[2], 3 * sf + p[3], 4 * sf + p[4], 5 * sf + p[5],
+            6 * sf + p[6], 7 * sf + p[7], 8 * sf + p[8], 9 * sf + p[9], 10 * sf + p[10],
+            11 * sf + p[11], 12 * sf + p[12], 13 * sf + p[13], 14 * sf + p[14],
+            15 * sf + p[15], 16 * sf + p[16], 17 * sf + p[17], 18 * sf + p[18])
+
+
+PULL, LOCAL, PUSH = 0, 1, 2
+
+
+@nb.njit(**JIT)
+def _offsets(p, sf, mode):
+    """Load and store offsets of one node (``p``: its positions ``x - c_i``).
+
+    PULL (two arrays): load ``(i, x - c_i)``, store ``(i, x)``.
+    LOCAL (AA even step, in place): load ``(i, x)``, store ``(ibar, x)``.
+    PUSH (AA odd step, in place): load ``(ibar, x - c_i)``, store ``(i, x + c_i)``; a node
+    stores to exactly the slots it loads from, so the update is race-free in place.
+    """
+    o = p[0]
+    here = (o, o, o, o, o, o, o, o, o, o, o, o, o, o, o, o, o, o, o)
+    if mode == PULL:
+        return _planes(p, sf), _planes(here, sf)
+    if mode == LOCAL:
+        return _planes(here, sf), _swap(_planes(here, sf))
+    return _swap(_planes(_swap(p), sf)), _planes(_swap(p), sf)
+
+
+@nb.njit(**JIT)
+def _row_end(fs, fd, p, z, nz, sf, mode, tau0, csmag2, gx, gy, gz, lam, trt):
+    """Node z (0 or nz - 1) of a row, where the z-neighbours wrap around (scalar path)."""
+    ld, st = _offsets(_wrap_z(p, z, nz), sf, mode)
+    _node(fs, fd, ld, st, 0, tau0, csmag2, gx, gy, gz, lam, trt)
 
 
 @nb.njit(inline="always", **JIT)
-def _sweep(fs, fd, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam, trt):
-    """The node loop; inlined into the two entry points below, so ``trt`` is a compile-time
-    constant there and the BGK kernel carries no TRT arithmetic."""
+def _sweep(fs, fd, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam, trt, mode):
+    """The node loop; inlined into the entry points below, so ``trt`` and ``mode`` are
+    compile-time constants there (the BGK kernel carries no TRT arithmetic)."""
     sq = ny * nz
     sf = nx * sq
     for x in nb.prange(nx):
@@ -158,17 +195,13 @@ def _sweep(fs, fd, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam, trt):
         for y in range(ny):
             ym = y - 1 if y > 0 else ny - 1
             yp = y + 1 if y < ny - 1 else 0
-            s = _sources(x, xm, xp, y, ym, yp, sf, sq, nz)
-            o = x * sq + y * nz
-            _node_tuple(fs, fd, _wrap_z(s, 0, nz), o, sf, tau0, csmag2, gx, gy, gz, lam, trt)
-            s0, s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12, s13, s14, s15, s16, s17, s18 = s
+            p = _positions(x, xm, xp, y, ym, yp, sq, nz)
+            _row_end(fs, fd, p, 0, nz, sf, mode, tau0, csmag2, gx, gy, gz, lam, trt)
+            ld, st = _offsets(p, sf, mode)
             for z in range(1, nz - 1):
-                _node(fs, fd, s0 + z, s1 + z, s2 + z, s3 + z, s4 + z, s5 + z, s6 + z, s7 + z, s8 + z,
-                      s9 + z, s10 + z, s11 + z, s12 + z, s13 + z, s14 + z, s15 + z, s16 + z,
-                      s17 + z, s18 + z, o + z, sf, tau0, csmag2, gx, gy, gz, lam, trt)
+                _node(fs, fd, ld, st, z, tau0, csmag2, gx, gy, gz, lam, trt)
             if nz > 1:
-                _node_tuple(fs, fd, _wrap_z(s, nz - 1, nz), o + nz - 1, sf, tau0, csmag2, gx,
-                            gy, gz, lam, trt)
+                _row_end(fs, fd, p, nz - 1, nz, sf, mode, tau0, csmag2, gx, gy, gz, lam, trt)
 
 
 @nb.njit(parallel=True, **JIT)
@@ -178,7 +211,7 @@ def stream_collide(fs, fd, nx, ny, nz, tau0, csmag2, gx, gy, gz):
     tau0 is the molecular relaxation time, csmag2 the Smagorinsky constant squared
     (0 switches the LES off), g the body acceleration, all in lattice units.
     """
-    _sweep(fs, fd, nx, ny, nz, tau0, csmag2, gx, gy, gz, 0.0, False)
+    _sweep(fs, fd, nx, ny, nz, tau0, csmag2, gx, gy, gz, 0.0, False, PULL)
 
 
 @nb.njit(parallel=True, **JIT)
@@ -187,7 +220,122 @@ def stream_collide_trt(fs, fd, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam):
     moments relax with ``tau`` (molecular + Smagorinsky), odd ones with
     ``tau_m = 1/2 + lam / (tau - 1/2)``; ``lam = 3/16`` puts a bounce-back wall half-way
     between nodes for every viscosity (Guo forcing split the same way)."""
-    _sweep(fs, fd, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam, True)
+    _sweep(fs, fd, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam, True, PULL)
+
+
+@nb.njit(parallel=True, **JIT)
+def _aa(fs, fd, layout, nx, ny, nz, tau0, csmag2, gx, gy, gz):
+    if layout == SWAPPED:
+        _sweep(fs, fd, nx, ny, nz, tau0, csmag2, gx, gy, gz, 0.0, False, PUSH)
+    else:
+        _sweep(fs, fd, nx, ny, nz, tau0, csmag2, gx, gy, gz, 0.0, False, LOCAL)
+
+
+@nb.njit(parallel=True, **JIT)
+def _aa_trt(fs, fd, layout, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam):
+    if layout == SWAPPED:
+        _sweep(fs, fd, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam, True, PUSH)
+    else:
+        _sweep(fs, fd, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam, True, LOCAL)
+
+
+def stream_collide_aa(f, layout, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam=None):
+    """One in-place AA-pattern step (Bailey et al. 2009) on the single flat array ``f``:
+    from layout :data:`SWAPPED` the push step, from :data:`SHIFTED` the local step; the
+    layout after the step is the other one (see :func:`slot`).  ``lam`` given: the TRT
+    collision of :func:`stream_collide_trt`, else BGK.  Every population is read and
+    written once per step in the same cache line, so no line is fetched only to be
+    overwritten (the two-array pull scheme's write-allocate traffic).
+
+    The kernel gets ``f`` twice, as two array objects: with one pointer LLVM sees that the
+    loads and stores share a base and cannot prove the 19 x 19 pairs disjoint, and the loop
+    is not vectorised; with two, the scoped no-alias metadata of :mod:`noalias` applies.
+    That promise holds per pair of nodes (each node stores to exactly the slots it loads
+    from, so two nodes never touch a common slot) and within a node every store depends on
+    all of its loads (through the density), so no store can move above a load it overwrites.
+    """
+    if lam is None:
+        _aa(f, f[:], layout, nx, ny, nz, tau0, csmag2, gx, gy, gz)
+    else:
+        _aa_trt(f, f[:], layout, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam)
+
+
+# -- where a population lives -------------------------------------------------------------
+#: the array layouts: post-collision ``f_q^c(x)`` is stored at slot (q, x) (IDENTITY, the
+#: two-array pull scheme), at (qbar, x) (SWAPPED, after an AA local step) or at
+#: (q, x + c_q) (SHIFTED, after an AA push step; periodic wrap on every axis of the array)
+SWAPPED, SHIFTED, IDENTITY = 0, 1, 2
+_OPPI = np.array([0] + [i + 1 if i % 2 else i - 1 for i in range(1, 19)], dtype=np.int64)
+_ICX = _C[:, 0].astype(np.int64)
+_ICY = _C[:, 1].astype(np.int64)
+_ICZ = _C[:, 2].astype(np.int64)
+
+
+@nb.njit(inline="always", **JIT)
+def _shift(i, c, n):
+    j = i + c
+    if j >= n:
+        j -= n
+    elif j < 0:
+        j += n
+    return j
+
+
+@nb.njit(inline="always", **JIT)
+def slot_xyz(q, ix, iy, iz, layout, nx, ny, nz):
+    """Flat index of the post-collision population ``f_q^c`` of node (ix, iy, iz)."""
+    n = nx * ny * nz
+    if layout == SHIFTED:
+        return q * n + (_shift(ix, _ICX[q], nx) * ny + _shift(iy, _ICY[q], ny)) * nz \
+            + _shift(iz, _ICZ[q], nz)
+    k = (ix * ny + iy) * nz + iz
+    if layout == SWAPPED:
+        return _OPPI[q] * n + k
+    return q * n + k
+
+
+@nb.njit(inline="always", **JIT)
+def slot(q, k, layout, nx, ny, nz):
+    """Flat index of the post-collision population ``f_q^c`` of flat node ``k``."""
+    if layout == SHIFTED:
+        return slot_xyz(q, k // (ny * nz), (k // nz) % ny, k % nz, layout, nx, ny, nz)
+    n = nx * ny * nz
+    if layout == SWAPPED:
+        return _OPPI[q] * n + k
+    return q * n + k
+
+
+def physical(flog: np.ndarray, layout: int) -> np.ndarray:
+    """Stored array (19, nx, ny, nz) of the post-collision populations ``flog`` (same shape)."""
+    if layout == IDENTITY:
+        return flog.copy()
+    if layout == SWAPPED:
+        return flog[_OPPI].copy()
+    return np.stack([np.roll(flog[q], tuple(_C[q]), axis=(0, 1, 2)) for q in range(19)])
+
+
+def physical_index(idx: np.ndarray, layout: int, shape) -> np.ndarray:
+    """Stored flat indices of the post-collision slots ``idx = q n + k`` (numpy, vectorised)."""
+    nx, ny, nz = (int(v) for v in shape)
+    n = nx * ny * nz
+    idx = np.asarray(idx, dtype=np.int64)
+    q, k = np.divmod(idx, n)
+    if layout == IDENTITY:
+        return idx.copy()
+    if layout == SWAPPED:
+        return _OPPI[q] * n + k
+    ix, rest = np.divmod(k, ny * nz)
+    iy, iz = np.divmod(rest, nz)
+    return q * n + (((ix + _ICX[q]) % nx) * ny + (iy + _ICY[q]) % ny) * nz + (iz + _ICZ[q]) % nz
+
+
+def logical(fphys: np.ndarray, layout: int) -> np.ndarray:
+    """Inverse of :func:`physical`."""
+    if layout == IDENTITY:
+        return fphys.copy()
+    if layout == SWAPPED:
+        return fphys[_OPPI].copy()
+    return np.stack([np.roll(fphys[q], tuple(-_C[q]), axis=(0, 1, 2)) for q in range(19)])
 
 
 def aligned_populations(n: int, dtype=np.float64) -> np.ndarray:
@@ -206,14 +354,17 @@ def aligned_populations(n: int, dtype=np.float64) -> np.ndarray:
 
 
 @nb.njit(inline="always", **JIT)
-def node_moments(f, k, n):
-    """Density and momentum of the populations at flat node ``k``."""
+def node_moments(f, k, layout, nx, ny, nz):
+    """Density and momentum of the post-collision populations of flat node ``k``."""
+    iz = k % nz
+    iy = (k // nz) % ny
+    ix = k // (ny * nz)
     r = 0.0
     jx = 0.0
     jy = 0.0
     jz = 0.0
     for i in range(19):
-        v = f[i * n + k]
+        v = f[slot_xyz(i, ix, iy, iz, layout, nx, ny, nz)]
         r += v
         jx += _CX[i] * v
         jy += _CY[i] * v
@@ -221,8 +372,20 @@ def node_moments(f, k, n):
     return r, jx, jy, jz
 
 
+@nb.njit(inline="always", **JIT)
+def node_density(f, k, layout, nx, ny, nz):
+    """Density of the post-collision populations of flat node ``k``."""
+    iz = k % nz
+    iy = (k // nz) % ny
+    ix = k // (ny * nz)
+    r = 0.0
+    for i in range(19):
+        r += f[slot_xyz(i, ix, iy, iz, layout, nx, ny, nz)]
+    return r
+
+
 @nb.njit(parallel=True, **JIT)
-def moments(f, nx, ny, nz, gx, gy, gz, rho, u):
+def moments(f, layout, nx, ny, nz, gx, gy, gz, rho, u):
     """Density and velocity u = j / rho - g / 2 from *post-collision* populations.
 
     The collision adds rho g to the momentum, so the velocity of the time level is
@@ -230,7 +393,7 @@ def moments(f, nx, ny, nz, gx, gy, gz, rho, u):
     """
     n = nx * ny * nz
     for k in nb.prange(n):
-        r, jx, jy, jz = node_moments(f, k, n)
+        r, jx, jy, jz = node_moments(f, k, layout, nx, ny, nz)
         rho[k] = r
         u[0, k] = jx / r - 0.5 * gx
         u[1, k] = jy / r - 0.5 * gy
@@ -238,13 +401,16 @@ def moments(f, nx, ny, nz, gx, gy, gz, rho, u):
 
 
 @nb.njit(parallel=True, **JIT)
-def reset_solid(f, nodes, n):
+def reset_solid(f, nodes, layout, nx, ny, nz):
     """Rest equilibrium (rho = 1, u = 0) at solid nodes, so they stay finite.  (No fluid
     node reads them except through the ghost slots the boundaries write each step.)"""
     for m in nb.prange(nodes.size):
         k = nodes[m]
+        iz = k % nz
+        iy = (k // nz) % ny
+        ix = k // (ny * nz)
         for i in range(19):
-            f[i * n + k] = _W[i]
+            f[slot_xyz(i, ix, iy, iz, layout, nx, ny, nz)] = _W[i]
 
 
 @nb.njit(parallel=True, **JIT)

@@ -30,6 +30,9 @@ from discrete.simulation import NaNDetected
 
 DTYPES = ("float64", "float32")
 COLLISIONS = ("bgk", "trt")
+#: ``aa``: one array updated in place (AA pattern, the default: half the memory and no
+#: write-allocate traffic); ``pull``: two arrays, fused pull stream-collide
+STREAMING = ("aa", "pull")
 #: padded domains with fewer nodes than this step on one thread
 SERIAL_BELOW = 32768
 
@@ -46,7 +49,8 @@ class LBMParameters:
     ``|u| / c_s``; check_every: steps between the NaN and Mach checks; collision: ``bgk``
     (one relaxation time) or ``trt`` (two, Ginzburg; the odd moments relax with
     ``tau_m = 1/2 + magic / (tau - 1/2)``); magic: the TRT parameter (3/16: half-way
-    bounce-back walls and drag independent of the viscosity).
+    bounce-back walls and drag independent of the viscosity); streaming: ``aa`` (in place,
+    one array) or ``pull`` (two arrays); both give the same populations to round-off.
     """
 
     shape: tuple[int, int, int]
@@ -62,6 +66,7 @@ class LBMParameters:
     check_every: int = 100
     collision: str = "bgk"
     magic: float = 3.0 / 16.0
+    streaming: str = "aa"
 
     def __post_init__(self):
         shape = tuple(self.shape)
@@ -82,6 +87,8 @@ class LBMParameters:
             raise ValueError(f"check_every = {self.check_every!r}: must be an integer >= 1")
         if self.collision not in COLLISIONS:
             raise ValueError(f"collision = {self.collision!r}: must be one of {COLLISIONS}")
+        if self.streaming not in STREAMING:
+            raise ValueError(f"streaming = {self.streaming!r}: must be one of {STREAMING}")
         if not (isinstance(self.magic, (int, float)) and math.isfinite(self.magic)
                 and self.magic > 0.0):
             raise ValueError(f"magic = {self.magic!r}: must be a finite number > 0")
@@ -128,7 +135,12 @@ class LBMModel:
         self.g = np.array(params.gravity) / u.acceleration
         self.csmag2 = params.smagorinsky ** 2
         dtype = np.dtype(params.dtype)
-        self._f = [K.aligned_populations(self.n, dtype), K.aligned_populations(self.n, dtype)]
+        self.aa = params.streaming == "aa"
+        self._f = [K.aligned_populations(self.n, dtype)]
+        if not self.aa:
+            self._f.append(K.aligned_populations(self.n, dtype))
+        #: where the post-collision populations live in ``_f[0]`` (kernels.slot)
+        self.layout = K.SWAPPED if self.aa else K.IDENTITY
         self.owner = np.full(self.n, -1, dtype=np.int32)
         self._link_buffers = Lk.LinkBuffers()
         o3 = self.owner.reshape(tuple(self.array_shape))
@@ -157,8 +169,25 @@ class LBMModel:
 
     @property
     def f(self) -> np.ndarray:
-        """Current post-collision populations, shape (19, nx, ny, nz) of the padded array."""
+        """A copy of the current post-collision populations ``f_i^c``, shape
+        (19, nx, ny, nz) of the padded array (the stored array, :attr:`populations`, holds
+        them in the layout :attr:`layout`)."""
+        return K.logical(self.populations, self.layout)
+
+    @f.setter
+    def f(self, value) -> None:
+        value = np.broadcast_to(np.asarray(value, dtype=self._f[0].dtype),
+                                (19,) + tuple(self.array_shape))
+        self._f[0][:] = K.physical(value, self.layout).ravel()
+
+    @property
+    def populations(self) -> np.ndarray:
+        """The stored populations (a view), shape (19, nx, ny, nz); slot ``(q, k)`` of
+        :func:`discrete.lbm.kernels.slot` holds ``f_q^c`` of node ``k``."""
         return self._f[0].reshape((19,) + tuple(self.array_shape))
+
+    def _lattice(self):
+        return (self.layout,) + tuple(int(v) for v in self.array_shape)
 
     @contextlib.contextmanager
     def _threads(self):
@@ -183,8 +212,8 @@ class LBMModel:
             self.check()
 
     def _step(self) -> None:
-        fs, fd = self._f
-        n = self.n
+        f = self._f[0]
+        lay, nx, ny, nz = self._lattice()
         gx, gy, gz = (float(v) for v in self.g)
         sp = self._spheres
         if sp is not None and sp.links[0].size:
@@ -193,7 +222,7 @@ class LBMModel:
             if sp.bounds is None or sp.bounds.size != nt + 1:
                 sp.bounds = Lk.link_chunks(node, nt)
                 sp.buf = np.zeros((nt, sp.radii.size, 15))
-            S.apply_sphere_links(fs, n, self.array_shape, self.layer, self.periodic,
+            S.apply_sphere_links(f, lay, self.array_shape, self.layer, self.periodic,
                                  self.owner, node, dirs, delta, sphere, sp.bounds, sp.centres,
                                  sp.velocity, sp.omega, sp.buf)
             total = sp.buf.sum(axis=0)
@@ -202,22 +231,27 @@ class LBMModel:
         w = self.walls
         if w.slip_node1.size:
             nu_l = (self.tau - 0.5) / 3.0
-            navier_slip_update(fs, n, w.slip_node1, w.slip_node2, w.slip_axis, w.slip_link,
-                               w.r, nu_l, self.csmag2, gx, gy, gz, self.wall_r1)
+            navier_slip_update(f, lay, nx, ny, nz, w.slip_node1, w.slip_node2, w.slip_axis,
+                               w.slip_link, w.r, nu_l, self.csmag2, gx, gy, gz, self.wall_r1)
         if w.target.size:
-            apply_wall_links(fs, w.target, w.src_bounce, w.src_specular, w.node, w.momentum,
-                             w.r, n)
-        nx, ny, nz = (int(v) for v in self.array_shape)
-        if self.params.collision == "trt":
-            K.stream_collide_trt(fs, fd, nx, ny, nz, self.tau, self.csmag2, gx, gy, gz,
-                                 float(self.params.magic))
+            tgt, sb, ss = w.physical(lay, (nx, ny, nz))
+            apply_wall_links(f, lay, nx, ny, nz, tgt, sb, ss, w.node, w.momentum, w.r)
+        lam = float(self.params.magic) if self.params.collision == "trt" else None
+        if self.aa:
+            K.stream_collide_aa(f, lay, nx, ny, nz, self.tau, self.csmag2, gx, gy, gz, lam)
+            self.layout = K.SHIFTED if lay == K.SWAPPED else K.SWAPPED
         else:
-            K.stream_collide(fs, fd, nx, ny, nz, self.tau, self.csmag2, gx, gy, gz)
-        K.reset_solid(fd, self._solid, n)
-        self._f = [fd, fs]
+            fd = self._f[1]
+            if lam is None:
+                K.stream_collide(f, fd, nx, ny, nz, self.tau, self.csmag2, gx, gy, gz)
+            else:
+                K.stream_collide_trt(f, fd, nx, ny, nz, self.tau, self.csmag2, gx, gy, gz, lam)
+            self._f = [fd, f]
+        K.reset_solid(self._f[0], self._solid, *self._lattice())
 
     def get_state(self) -> dict:
-        state = {"f": self._f[0].copy(), "iteration": self.iteration, "owner": self.owner.copy(),
+        state = {"f": self.f.ravel(), "layout": self.layout, "iteration": self.iteration,
+                 "owner": self.owner.copy(),
                  "sphere_force_lattice": self.sphere_force_lattice.copy(),
                  "sphere_moment_lattice": self.sphere_moment_lattice.copy()}
         sp = self._spheres
@@ -227,7 +261,11 @@ class LBMModel:
         return state
 
     def set_state(self, state: dict) -> None:
-        self._f[0][:] = state["f"]
+        if self.aa:     # checkpoints hold f_i^c in node order; resume in the saved layout
+            self.layout = int(state.get("layout", K.SWAPPED))
+            if self.layout == K.IDENTITY:
+                self.layout = K.SWAPPED
+        self.f = np.asarray(state["f"]).reshape((19,) + tuple(self.array_shape))
         self.iteration = int(state["iteration"])
         self.time = self.iteration * self.dt
         self.owner[:] = state["owner"]
@@ -262,8 +300,8 @@ class LBMModel:
         f = np.empty((19,) + tuple(self.array_shape))
         f[:] = equilibrium(np.ones(1), np.zeros((3, 1)))[:, :, None, None]
         f[(slice(None),) + self._interior] = feq
-        self._f[0][:] = f.ravel()
-        K.reset_solid(self._f[0], self._solid, self.n)
+        self.f = f
+        K.reset_solid(self._f[0], self._solid, *self._lattice())
 
     @property
     def _interior(self) -> tuple[slice, ...]:
@@ -316,7 +354,7 @@ class LBMModel:
         old_owner = self.owner.copy()
         S.flag_spheres(self.owner, self.array_shape, self.layer, self.periodic, sp.centres,
                        sp.radii)
-        S.refill(self._f[0], self.n, self.array_shape, self.periodic, old_owner, self.owner,
+        S.refill(self._f[0], self.layout, self.array_shape, self.periodic, old_owner, self.owner,
                  sp.centres, sp.velocity, sp.omega)
         self._solid = np.flatnonzero(self.owner != -1)
         same = old is not None and len(old.links) == 5 and old.radii.shape == sp.radii.shape
@@ -359,8 +397,7 @@ class LBMModel:
         """Lattice density (n,) and velocity (3, n) on the padded array."""
         rho = np.empty(self.n)
         u = np.empty((3, self.n))
-        K.moments(self._f[0], *(int(v) for v in self.array_shape), *(float(v) for v in self.g),
-                  rho, u)
+        K.moments(self._f[0], *self._lattice(), *(float(v) for v in self.g), rho, u)
         return rho, u
 
     @property

@@ -27,7 +27,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from discrete.lbm.kernels import JIT, _CX, _CY, _CZ, _W
+from discrete.lbm.kernels import JIT, _CX, _CY, _CZ, _W, node_density, slot_xyz
 from discrete.lbm.links import _IC, _OPP, _step, _wrap, link_lever
 
 
@@ -91,7 +91,7 @@ def _mirror_in(i, n, layer, periodic):
 
 
 @nb.njit(inline="always", **JIT)
-def _upstream(f, n, k, q, ix, iy, iz, owner, shape, layer, periodic, centres, vel, omega,
+def _upstream(f, lay, k, q, ix, iy, iz, owner, shape, layer, periodic, centres, vel, omega,
               rho):
     """``f_q^c`` at ``x_ff = x_f - c_q`` with the near-contact fallbacks."""
     nx, ny, nz = shape[0], shape[1], shape[2]
@@ -101,24 +101,24 @@ def _upstream(f, n, k, q, ix, iy, iz, owner, shape, layer, periodic, centres, ve
     kk = (p0 * ny + p1) * nz + p2
     o = owner[kk]
     if o == -1:
-        return f[q * n + kk]
+        return f[slot_xyz(q, p0, p1, p2, lay, nx, ny, nz)]
     if o >= 0:
         rx = _wrap(p0 - centres[o, 0], nx, periodic[0])
         ry = _wrap(p1 - centres[o, 1], ny, periodic[1])
         rz = _wrap(p2 - centres[o, 2], nz, periodic[2])
         ux, uy, uz = _surface_velocity(o, rx, ry, rz, vel, omega)
         return _feq(q, rho, ux, uy, uz)
-    return f[q * n + k]
+    return f[slot_xyz(q, ix, iy, iz, lay, nx, ny, nz)]
 
 
 @nb.njit(parallel=True, **JIT)
-def apply_sphere_links(f, n, shape, layer, periodic, owner, node, dirs, delta, sphere, bounds,
-                       centres, vel, omega, buf):
+def apply_sphere_links(f, lay, shape, layer, periodic, owner, node, dirs, delta, sphere,
+                       bounds, centres, vel, omega, buf):
     """Write the Bouzidi ghost slots into ``f`` and accumulate the momentum exchange per
     sphere, ``(Fx, Fy, Fz, Tx, Ty, Tz, M_xx, M_xy, ..., M_zz)`` in lattice units (force,
     torque and the first moment ``M_jk = sum F_j r_k`` of the link forces about the centre,
     the discrete ``oint (sigma.n)_j r n_k dA``, taken relative to the reference pressure),
-    into ``buf[t]`` for the links
+    into ``buf[t]`` for the links (populations in layout ``lay``, kernels.slot)
     ``bounds[t]:bounds[t+1]`` of thread ``t`` (sum the buffers in thread order: the result is
     deterministic for a given thread count).  The links are in node order: the density of a
     boundary node is summed once for its links, and memory is walked upwards.  No two links
@@ -139,23 +139,22 @@ def apply_sphere_links(f, n, shape, layer, periodic, owner, node, dirs, delta, s
             d = delta[m]
             ix, iy, iz, rx, ry, rz = link_lever(k, q, d, s, centres, shape, periodic)
             if k != last:
-                rho = 0.0
-                for i in range(19):
-                    rho += f[i * n + k]
+                rho = node_density(f, k, lay, nx, ny, nz)
                 last = k
             ux, uy, uz = _surface_velocity(s, rx, ry, rz, vel, omega)
             mov = 6.0 * _W[q] * rho * (_CX[q] * ux + _CY[q] * uy + _CZ[q] * uz)
-            fq = f[q * n + k]
+            fq = f[slot_xyz(q, ix, iy, iz, lay, nx, ny, nz)]
             if d < 0.5:
-                fff = _upstream(f, n, k, q, ix, iy, iz, owner, shape, layer, periodic, centres,
-                                vel, omega, rho)
+                fff = _upstream(f, lay, k, q, ix, iy, iz, owner, shape, layer, periodic,
+                                centres, vel, omega, rho)
                 fnew = 2.0 * d * fq + (1.0 - 2.0 * d) * fff - mov
             else:
-                fnew = (fq + (2.0 * d - 1.0) * f[qb * n + k] - mov) / (2.0 * d)
+                fnew = (fq + (2.0 * d - 1.0) * f[slot_xyz(qb, ix, iy, iz, lay, nx, ny, nz)]
+                        - mov) / (2.0 * d)
             xs = _step(ix, _IC[q, 0], nx)
             ys = _step(iy, _IC[q, 1], ny)
             zs = _step(iz, _IC[q, 2], nz)
-            f[qb * n + (xs * ny + ys) * nz + zs] = fnew
+            f[slot_xyz(qb, xs, ys, zs, lay, nx, ny, nz)] = fnew
             fx = _CX[q] * (fq + fnew) - ux * (fq - fnew)
             fy = _CY[q] * (fq + fnew) - uy * (fq - fnew)
             fz = _CZ[q] * (fq + fnew) - uz * (fq - fnew)
@@ -184,7 +183,7 @@ def apply_sphere_links(f, n, shape, layer, periodic, owner, node, dirs, delta, s
 
 
 @nb.njit(**JIT)
-def refill(f, n, shape, periodic, old_owner, owner, centres, vel, omega):
+def refill(f, lay, shape, periodic, old_owner, owner, centres, vel, omega):
     """Equilibrium at the sphere's surface velocity and the neighbours' mean density on
     nodes that were inside sphere ``old_owner[k]`` and are fluid now."""
     nx, ny, nz = shape[0], shape[1], shape[2]
@@ -203,10 +202,7 @@ def refill(f, n, shape, periodic, old_owner, owner, centres, vel, omega):
             kk = ((((ix + int(_CX[q])) % nx) * ny + (iy + int(_CY[q])) % ny) * nz
                   + (iz + int(_CZ[q])) % nz)
             if old_owner[kk] == -1 and owner[kk] == -1:
-                r = 0.0
-                for i in range(19):
-                    r += f[i * n + kk]
-                rho += r
+                rho += node_density(f, kk, lay, nx, ny, nz)
                 nn += 1
         rho = rho / nn if nn else 1.0
         rx = _wrap(ix - centres[s, 0], nx, periodic[0])
@@ -214,7 +210,7 @@ def refill(f, n, shape, periodic, old_owner, owner, centres, vel, omega):
         rz = _wrap(iz - centres[s, 2], nz, periodic[2])
         ux, uy, uz = _surface_velocity(s, rx, ry, rz, vel, omega)
         for q in range(19):
-            f[q * n + k] = _feq(q, rho, ux, uy, uz)
+            f[slot_xyz(q, ix, iy, iz, lay, nx, ny, nz)] = _feq(q, rho, ux, uy, uz)
     return count
 
 

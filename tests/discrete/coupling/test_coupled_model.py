@@ -213,7 +213,7 @@ def test_guard_tau_and_nan():
     m = moving_sphere()
     m.step()
     node = m.lbm._spheres.links[0][0]         # a boundary fluid node of the sphere
-    f = m.lbm.f.reshape(19, -1)
+    f = m.lbm.populations.reshape(19, -1)
     f[:, node] = np.nan
     with pytest.raises(NaNDetected) as e:
         m.step()

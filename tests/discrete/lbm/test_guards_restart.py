@@ -73,7 +73,7 @@ def test_mach_guard_reports_worst_node():
 
 def test_nan_detected():
     m = LBMModel(LBMParameters(shape=(4, 4, 4), dx=1e-4, dt=1e-3, nu=NU, check_every=1))
-    m.f[3, 1, 2, 3] = np.nan
+    m.populations[3, 1, 2, 3] = np.nan
     with pytest.raises(NaNDetected):
         m.step()
 
