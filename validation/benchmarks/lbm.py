@@ -1,8 +1,10 @@
 """MLUPS of the D3Q19 BGK + Smagorinsky + Guo kernel, side by side with lbmpy.
 
 ``python -m validation.benchmarks.lbm [--quick]``.  Measures, in one run and interleaved:
-the machine's memory bandwidth (numba triad), grainflow's fused stream-collide kernel on a
-periodic 128 x 64 x 64 domain with 1 and 2 threads, lbmpy (optional extra ``bench-lbm``)
+the machine's memory bandwidth (three numba stream kernels, the best counts), grainflow's
+in-place AA-pattern stream-collide kernel (the model's default; the two-array pull kernel
+beside it) on a periodic 128 x 64 x 64 domain with 1 and 2 threads, lbmpy (optional extra
+``bench-lbm``)
 running the same collision model (SRT, compressible equilibrium, Guo forcing, Smagorinsky,
 AVX-512 vectoriser, OpenMP) on the same domain, and grainflow with 1 000 moving spheres.
 Prints the table and, last, the headline ratio grainflow / lbmpy (2 threads).
@@ -36,23 +38,72 @@ def _triad(a, b, c, s):
         a[i] = b[i] + s * c[i]
 
 
-def bandwidth(threads: int, n: int = 2 ** 25, reps: int = 9) -> float:
-    """Best GB/s of ``a = b + s c`` over ``reps`` on arrays far larger than the cache (3
-    streams counted): the machine's capability, so the roofline is not lowered by a
-    disturbed sample."""
+@nb.njit(parallel=True, cache=True)
+def _update(a, b, c, s):
+    for i in nb.prange(a.size):
+        a[i] += s * b[i]
+
+
+@nb.njit(parallel=True, cache=True)
+def _read(a, b, c, s):
+    t = 0.0
+    for i in nb.prange(a.size):
+        t += a[i] * s
+    return t
+
+
+#: stream kernels and the bytes per element each must move at least (a triad's
+#: write-allocate read of ``a`` is not counted, so its figure is a lower bound)
+STREAMS = {"triad a = b + s c": (_triad, 24), "update a += s b": (_update, 24),
+           "read sum(a)": (_read, 8)}
+
+
+def bandwidth(threads: int, n: int = 2 ** 25, reps: int = 9) -> dict[str, float]:
+    """Best GB/s of each stream kernel over ``reps`` on arrays far larger than the cache
+    (only the bytes a kernel must move are counted): the machine's capability, so the
+    roofline is not lowered by a disturbed sample."""
     nb.set_num_threads(threads)
     a, b, c = np.zeros(n), np.ones(n), np.ones(n)
-    _triad(a, b, c, 2.0)
-    ts = []
-    for _ in range(reps):
-        t = time.perf_counter()
-        _triad(a, b, c, 2.0)
-        ts.append(time.perf_counter() - t)
-    return 3 * 8 * n / min(ts) / 1e9
+    out = {}
+    for name, (kern, nbytes) in STREAMS.items():
+        kern(a, b, c, 2.0)
+        ts = []
+        for _ in range(reps):
+            t = time.perf_counter()
+            kern(a, b, c, 2.0)
+            ts.append(time.perf_counter() - t)
+        out[name] = nbytes * n / min(ts) / 1e9
+    return out
 
 
 class Grainflow:
-    name = "grainflow"
+    """The model's kernel: in place, AA pattern (one array, alternating push and local
+    steps; an even number of steps per sample keeps both in every sample)."""
+
+    name = "grainflow (AA, in place)"
+
+    def __init__(self, shape):
+        self.shape = shape
+        n = int(np.prod(shape))
+        self.f = K.aligned_populations(n)
+        self.f[:] = np.repeat(W, n)
+        self.layout = K.SWAPPED
+        t = time.perf_counter()
+        self.run(2)
+        self.compile_s = time.perf_counter() - t
+
+    def run(self, steps):
+        nx, ny, nz = self.shape
+        for _ in range(steps):
+            K.stream_collide_aa(self.f, self.layout, nx, ny, nz, TAU, CS_SMAG ** 2, FORCE,
+                                0.0, 0.0)
+            self.layout = K.SHIFTED if self.layout == K.SWAPPED else K.SWAPPED
+
+
+class GrainflowPull:
+    """The two-array fused pull kernel (``streaming="pull"``), for the record."""
+
+    name = "grainflow (pull, two arrays)"
 
     def __init__(self, shape):
         self.shape = shape
@@ -142,20 +193,25 @@ class Lbmpy:
             self.src, self.dst = self.dst, self.src
 
 
+def _print_bandwidth(title, bw):
+    for t, v in bw.items():
+        print(f"{title}, {t} thread(s): " + ", ".join(f"{k} {g:.1f} GB/s" for k, g in v.items()))
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer steps and repetitions")
     args = ap.parse_args(argv)
-    steps, reps = (5, 3) if args.quick else (20, 7)
+    steps, reps = (6, 3) if args.quick else (20, 7)     # even: AA push + local pairs
     nodes = int(np.prod(DOMAIN))
     print(f"# LBM benchmark {datetime.date.today()}  {platform.processor() or platform.machine()}"
           f"  {os.cpu_count()} cpus  python {platform.python_version()}  numba {nb.__version__}"
           f"  load average {os.getloadavg()[0]:.2f}")
-    bw = {t: bandwidth(t) for t in (1, 2)}
-    print(f"memory bandwidth (numba triad, 3 x 268 MB): 1 thread {bw[1]:.1f} GB/s, "
-          f"2 threads {bw[2]:.1f} GB/s")
+    before = {t: bandwidth(t) for t in (1, 2)}
+    _print_bandwidth("memory bandwidth (268 MB arrays)", before)
     cases = {("grainflow", 128): Grainflow(DOMAIN),
-             ("grainflow", 64): Grainflow(DOMAIN[::-1])}
+             ("grainflow", 64): Grainflow(DOMAIN[::-1]),
+             ("pull", 64): GrainflowPull(DOMAIN[::-1])}
     have_lbmpy = True
     try:
         for t in (1, 2):
@@ -179,9 +235,9 @@ def main(argv=None) -> int:
                 dt = (time.perf_counter() - t0) / steps
                 samples.setdefault(key + (t,), []).append(nodes / dt / 1e6)
     after = {t: bandwidth(t) for t in (1, 2)}
-    print(f"memory bandwidth after the runs: 1 thread {after[1]:.1f} GB/s, 2 threads "
-          f"{after[2]:.1f} GB/s (the roofline uses the larger of the two measurements)")
-    bw = {t: max(bw[t], after[t]) for t in (1, 2)}
+    _print_bandwidth("memory bandwidth after the runs", after)
+    # the roofline uses the best stream figure of both measurements (the highest roofline)
+    bw = {t: max(max(before[t].values()), max(after[t].values())) for t in (1, 2)}
     print()
     print("| code | domain (contiguous axis last) | threads | MLUPS median | min-max | "
           "% of roofline |")
@@ -195,15 +251,20 @@ def main(argv=None) -> int:
         dom = "x".join(map(str, getattr(cases[key[:-1]], "shape", DOMAIN)))
         if key[0] == "lbmpy":
             dom = "x".join(map(str, DOMAIN[::-1]))
-        elif key[0] == "spheres":
+        elif key[0] in ("spheres",):
             dom = "x".join(map(str, DOMAIN))
         roof = bw[t] * 1e9 / BYTES_PER_NODE / 1e6
         print(f"| {name} | {dom} | {t} | {m:.1f} | {min(v):.1f}-{max(v):.1f} | "
               f"{100 * m / roof:.0f} % |")
     print(f"\nload average after the runs (other processes share the machine): "
           f"{' '.join(f'{v:.2f}' for v in os.getloadavg())}")
-    print(f"roofline ({BYTES_PER_NODE} B/node): 1 thread {bw[1] * 1e3 / BYTES_PER_NODE:.1f}, "
-          f"2 threads {bw[2] * 1e3 / BYTES_PER_NODE:.1f} MLUPS")
+    print(f"roofline ({BYTES_PER_NODE} B/node at the best stream bandwidth, {bw[1]:.1f} and "
+          f"{bw[2]:.1f} GB/s): 1 thread {bw[1] * 1e3 / BYTES_PER_NODE:.1f}, 2 threads "
+          f"{bw[2] * 1e3 / BYTES_PER_NODE:.1f} MLUPS")
+    for t in (1, 2):
+        slower = min(med[("grainflow", 128, t)], med[("grainflow", 64, t)])
+        print(f"grainflow AA / roofline, {t} thread(s), slower orientation: "
+              f"{slower * BYTES_PER_NODE / (bw[t] * 1e3):.2f}")
     best = max(med[("grainflow", 128, 2)], med[("grainflow", 64, 2)])
     if have_lbmpy:
         same = med[("grainflow", 64, 2)]   # 128-long axis contiguous, as in lbmpy's layout
