@@ -1,11 +1,10 @@
 """MLUPS of the D3Q19 BGK + Smagorinsky + Guo kernel, side by side with lbmpy.
 
 ``python -m validation.benchmarks.lbm [--quick]``.  Measures, in one run and interleaved:
-the machine's memory bandwidth (three numba stream kernels, the best counts), grainflow's
-in-place AA-pattern stream-collide kernel (the model's default; the two-array pull kernel
-beside it) on a periodic 128 x 64 x 64 domain with 1 and 2 threads, lbmpy (optional extra
-``bench-lbm``)
-running the same collision model (SRT, compressible equilibrium, Guo forcing, Smagorinsky,
+the machine's memory bandwidth (numba STREAM triad, which sets the roofline, and an
+in-place scale for the record), grainflow's in-place AA-pattern stream-collide kernel (the
+model's default; the two-array pull kernel beside it) on a periodic 128 x 64 x 64 domain
+with 1 and 2 threads, lbmpy (optional extra ``bench-lbm``) running the same collision model (SRT, compressible equilibrium, Guo forcing, Smagorinsky,
 AVX-512 vectoriser, OpenMP) on the same domain, and grainflow with 1 000 moving spheres.
 Prints the table and, last, the headline ratio grainflow / lbmpy (2 threads).
 """
@@ -39,29 +38,22 @@ def _triad(a, b, c, s):
 
 
 @nb.njit(parallel=True, cache=True)
-def _update(a, b, c, s):
+def _scale(a, b, c, s):
     for i in nb.prange(a.size):
-        a[i] += s * b[i]
+        a[i] = s * a[i]
 
 
-@nb.njit(parallel=True, cache=True)
-def _read(a, b, c, s):
-    t = 0.0
-    for i in nb.prange(a.size):
-        t += a[i] * s
-    return t
-
-
-#: stream kernels and the bytes per element each must move at least (a triad's
-#: write-allocate read of ``a`` is not counted, so its figure is a lower bound)
-STREAMS = {"triad a = b + s c": (_triad, 24), "update a += s b": (_update, 24),
-           "read sum(a)": (_read, 8)}
+#: stream kernels and the bytes per element they count: the STREAM triad (its
+#: write-allocate read of ``a`` not counted, as in STREAM) sets the roofline; the in-place
+#: scale (read and write of the same line, no write-allocate: the AA kernel's access
+#: pattern) is printed beside it as the stricter bound
+STREAMS = {"triad": (_triad, 24), "in-place scale": (_scale, 16)}
 
 
 def bandwidth(threads: int, n: int = 2 ** 25, reps: int = 9) -> dict[str, float]:
-    """Best GB/s of each stream kernel over ``reps`` on arrays far larger than the cache
-    (only the bytes a kernel must move are counted): the machine's capability, so the
-    roofline is not lowered by a disturbed sample."""
+    """Best GB/s of each stream kernel over ``reps`` on 268 MB arrays (far beyond the
+    private caches): the machine's capability, so the roofline is not lowered by a
+    disturbed sample."""
     nb.set_num_threads(threads)
     a, b, c = np.zeros(n), np.ones(n), np.ones(n)
     out = {}
@@ -70,7 +62,7 @@ def bandwidth(threads: int, n: int = 2 ** 25, reps: int = 9) -> dict[str, float]
         ts = []
         for _ in range(reps):
             t = time.perf_counter()
-            kern(a, b, c, 2.0)
+            kern(a, b, c, 1.0)
             ts.append(time.perf_counter() - t)
         out[name] = nbytes * n / min(ts) / 1e9
     return out
@@ -236,8 +228,9 @@ def main(argv=None) -> int:
                 samples.setdefault(key + (t,), []).append(nodes / dt / 1e6)
     after = {t: bandwidth(t) for t in (1, 2)}
     _print_bandwidth("memory bandwidth after the runs", after)
-    # the roofline uses the best stream figure of both measurements (the highest roofline)
-    bw = {t: max(max(before[t].values()), max(after[t].values())) for t in (1, 2)}
+    # the roofline: the best triad of both measurements; the in-place figure for the record
+    bw = {t: max(before[t]["triad"], after[t]["triad"]) for t in (1, 2)}
+    inplace = {t: max(before[t]["in-place scale"], after[t]["in-place scale"]) for t in (1, 2)}
     print()
     print("| code | domain (contiguous axis last) | threads | MLUPS median | min-max | "
           "% of roofline |")
@@ -258,13 +251,15 @@ def main(argv=None) -> int:
               f"{100 * m / roof:.0f} % |")
     print(f"\nload average after the runs (other processes share the machine): "
           f"{' '.join(f'{v:.2f}' for v in os.getloadavg())}")
-    print(f"roofline ({BYTES_PER_NODE} B/node at the best stream bandwidth, {bw[1]:.1f} and "
+    print(f"roofline ({BYTES_PER_NODE} B/node at the triad bandwidth, {bw[1]:.1f} and "
           f"{bw[2]:.1f} GB/s): 1 thread {bw[1] * 1e3 / BYTES_PER_NODE:.1f}, 2 threads "
           f"{bw[2] * 1e3 / BYTES_PER_NODE:.1f} MLUPS")
     for t in (1, 2):
         slower = min(med[("grainflow", 128, t)], med[("grainflow", 64, t)])
-        print(f"grainflow AA / roofline, {t} thread(s), slower orientation: "
-              f"{slower * BYTES_PER_NODE / (bw[t] * 1e3):.2f}")
+        print(f"grainflow AA, {t} thread(s), slower orientation: "
+              f"{slower * BYTES_PER_NODE / (bw[t] * 1e3):.2f} of the triad roofline, "
+              f"{slower * BYTES_PER_NODE / (inplace[t] * 1e3):.2f} of the in-place-scale "
+              f"bound ({inplace[t]:.1f} GB/s)")
     best = max(med[("grainflow", 128, 2)], med[("grainflow", 64, 2)])
     if have_lbmpy:
         same = med[("grainflow", 64, 2)]   # 128-long axis contiguous, as in lbmpy's layout
