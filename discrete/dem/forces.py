@@ -77,10 +77,10 @@ def pair_meff(mi, mj, immi, immj):
 
 @pjit
 def pair_forces(normal, tangential, cohesion, P, start, nbr, code, shifts, hist, kn_t, kt_t, zeta_t, mu_t,
-                eps_t, sigma, rcoh, dt, update, bounds, fbuf, tbuf, worst, gamma_t):
+                eps_t, sigma, rcoh, dt, update, bounds, windows, fbuf, tbuf, worst, gamma_t):
     """The pair forces of ranks ``bounds[t]:bounds[t+1]`` into the buffers ``fbuf[t]`` /
-    ``tbuf[t]`` (rank order; each thread clears its own buffer first, sequentially: cleared
-    by the summing pass at random ranks, the two threads' buffers shared cache lines);
+    ``tbuf[t]`` (rank order; each thread first clears the rows ``windows[t]`` it writes,
+    :func:`discrete.dem.neighbours.chunk_windows`; the other rows are never read);
     ``worst[t] = (ratio, s, p)`` is the largest overlap over the smaller radius seen by
     thread ``t`` (ranks ``s < p``).  ``gamma_t`` holds the damping rate per material pair
     when every sphere has the same mass and none is immobile (zeros otherwise)."""
@@ -90,8 +90,8 @@ def pair_forces(normal, tangential, cohesion, P, start, nbr, code, shifts, hist,
     for t in nb.prange(nt):
         fb = fbuf[t]
         tb = tbuf[t]
-        fb[:, :] = 0.0
-        tb[:, :] = 0.0
+        fb[windows[t, 0]:windows[t, 1], :] = 0.0
+        tb[windows[t, 0]:windows[t, 1], :] = 0.0
         wmax = 0.0
         wi = -1
         wj = -1

@@ -76,6 +76,76 @@ def spheres_first_half_packed(x, v, w, f, tq, mass, radius, kind, dt, x_build, r
     return dmax
 
 
+@pjit
+def ranked_first_half(P, f, tq, dt, x_build, bounds):
+    """:func:`spheres_first_half` on the rank-ordered state of runs without clumps
+    (positions and velocities in the packed records ``P``, ``f``/``tq``/``x_build`` by
+    rank): thread ``t`` moves the ranks of its pair-pass chunk, the rows it owns in every
+    phase of the step.  The same arithmetic as :func:`_kick_drift`."""
+    dtf = 0.5 * dt
+    dtfrot = dtf / SPHERE_INERTIA
+    nt = bounds.shape[0] - 1
+    dmax = np.zeros(nt)
+    for t in nb.prange(nt):
+        d = 0.0
+        for s in range(bounds[t], bounds[t + 1]):
+            if int(P[s, 11]) & 1:
+                continue
+            m = P[s, 7]
+            r = P[s, 3]
+            dtfm = dtf / m
+            P[s, 4] += dtfm * f[s, 0]
+            P[s, 5] += dtfm * f[s, 1]
+            P[s, 6] += dtfm * f[s, 2]
+            P[s, 0] += dt * P[s, 4]
+            P[s, 1] += dt * P[s, 5]
+            P[s, 2] += dt * P[s, 6]
+            dtirotate = dtfrot / (r * r * m)
+            P[s, 8] += dtirotate * tq[s, 0]
+            P[s, 9] += dtirotate * tq[s, 1]
+            P[s, 10] += dtirotate * tq[s, 2]
+            d0 = P[s, 0] - x_build[s, 0]
+            d1 = P[s, 1] - x_build[s, 1]
+            d2 = P[s, 2] - x_build[s, 2]
+            d = max(d, d0 * d0 + d1 * d1 + d2 * d2)
+        dmax[t] = d
+    return dmax.max()
+
+
+@jit
+def scatter_ranked(order, P, fr, tqr, xbr, whr, wwr, x, v, w, f, tq, x_build, wall_hist,
+                   wall_worst):
+    """Rank-ordered working state -> the id-ordered arrays users see."""
+    for s in range(order.shape[0]):
+        i = order[s]
+        for a in range(3):
+            x[i, a] = P[s, a]
+            v[i, a] = P[s, 4 + a]
+            w[i, a] = P[s, 8 + a]
+            f[i, a] = fr[s, a]
+            tq[i, a] = tqr[s, a]
+            x_build[i, a] = xbr[s, a]
+        wall_hist[i] = whr[s]
+        wall_worst[i] = wwr[s]
+
+
+@jit
+def gather_ranked(order, x, v, w, f, tq, x_build, wall_hist, wall_worst, P, fr, tqr, xbr, whr,
+                  wwr):
+    """The id-ordered arrays -> the rank-ordered working state (after users had them)."""
+    for s in range(order.shape[0]):
+        i = order[s]
+        for a in range(3):
+            P[s, a] = x[i, a]
+            P[s, 4 + a] = v[i, a]
+            P[s, 8 + a] = w[i, a]
+            fr[s, a] = f[i, a]
+            tqr[s, a] = tq[i, a]
+            xbr[s, a] = x_build[i, a]
+        whr[s] = wall_hist[i]
+        wwr[s] = wall_worst[i]
+
+
 @jit
 def body_omega(q, L, ip, motion, omega):
     if motion == PRESCRIBED:

@@ -18,17 +18,48 @@ from .errors import EnergyBlowUp, ExcessiveOverlap, NaNDetected, TimeStepTooLarg
 from .materials import Interactions
 from .parameters import DEMParameters
 from .state import FIXED, Particles
-from .walls import PlaneWall, close_step, wall_arrays, wall_contact_list
+from .walls import PlaneWall, close_step, close_step_ranked, wall_arrays, wall_contact_list
 
 _SPHERE_STATE = ("x", "v", "w", "f", "tq", "external_force", "external_torque")
 _BODY_STATE = ("X", "V", "q", "L", "F", "T")
 
 
+class _Synced:
+    """A per-sphere array in sphere-id order.  In runs without clumps the step works on
+    rank-ordered copies (each thread then owns a contiguous range of rows in every phase);
+    the values are copied back here when the array is read, and copied in again before the
+    next step once it has been handed out (it may have been written)."""
+
+    def __set_name__(self, owner, name):
+        self.key = "_" + name
+
+    def __get__(self, obj, objtype=None):
+        if obj is None:
+            return self
+        obj._public()
+        return obj.__dict__[self.key]
+
+    def __set__(self, obj, value):
+        obj._public()
+        obj.__dict__[self.key] = value
+
+
 class DEMModel:
     """Spheres and clumps with registered contact laws, walls and periodic boundaries."""
 
+    x = _Synced()
+    v = _Synced()
+    w = _Synced()
+    f = _Synced()
+    tq = _Synced()
+    x_build = _Synced()
+    wall_hist = _Synced()
+    wall_worst = _Synced()
+
     def __init__(self, particles: Particles, interactions: Interactions, params: DEMParameters,
                  walls: tuple[PlaneWall, ...] = ()):
+        self._stale = False     # rank-ordered working state newer than the id-ordered arrays
+        self._touched = True    # id-ordered arrays handed out since the last gather
         self.interactions = interactions
         self.params = params
         self.walls = tuple(walls)
@@ -83,6 +114,12 @@ class DEMModel:
         self.order = np.arange(n, dtype=np.int64)
         self.rank = self.order.copy()
         self.P = np.zeros((n, forces.P_WIDTH))
+        #: runs without clumps step on rank-ordered state: P (x, v, w), forces, build
+        #: positions, wall history and wall overlaps by rank (see _Synced)
+        self._ranked = len(self.X) == 0
+        self.fr, self.tqr, self.xbr = (np.zeros((n, 3)) for _ in range(3))
+        self.whr = np.zeros((n, len(self.walls), 3))
+        self.wwr = np.zeros(n)
         self._threads = -1
         self._par = use_threads(n)
         if len(self.X):
@@ -110,6 +147,43 @@ class DEMModel:
         return self.params.dt
 
     def step(self) -> None:
+        if self._ranked:
+            self._step_ranked()
+        else:
+            self._step_ids()
+        self.iteration += 1
+        self.time += self.params.dt
+        if self.iteration % self.params.guard_every == 0:
+            self.check_guards()
+
+    def _step_ranked(self) -> None:
+        if self._touched:
+            self._gather()
+        self._stale = True
+        self._buffers()
+        moved = integrators.ranked_first_half[self._par](self.P, self.fr, self.tqr, self.params.dt, self.xbr,
+                                                         self.bounds)
+        if moved > (0.5 * self.params.skin) ** 2:
+            self._rebuild()
+        self._forces(update=1, kick=1)  # pair pass, then walls, gravity and the closing kick
+
+    def _public(self) -> None:
+        """Bring the id-ordered arrays up to date (they are about to be handed out)."""
+        if self.__dict__.get("_stale", False):
+            self._stale = False
+            integrators.scatter_ranked(self.order, self.P, self.fr, self.tqr, self.xbr, self.whr, self.wwr,
+                                       self._x, self._v, self._w, self._f, self._tq, self._x_build,
+                                       self._wall_hist, self._wall_worst)
+        self._touched = True
+
+    def _gather(self) -> None:
+        integrators.gather_ranked(self.order, self._x, self._v, self._w, self._f, self._tq, self._x_build,
+                                  self._wall_hist, self._wall_worst, self.P, self.fr, self.tqr, self.xbr,
+                                  self.whr, self.wwr)
+        self._touched = False
+        self._stale = False
+
+    def _step_ids(self) -> None:
         p = self.params
         dt = p.dt
         packed = not self._par
@@ -135,10 +209,6 @@ class DEMModel:
             integrators.bodies_second_half[self._par](self.V, self.L, self.F, self.T, self.M, self.motion,
                                                       self.translate, dt)
             self._place()
-        self.iteration += 1
-        self.time += dt
-        if self.iteration % p.guard_every == 0:
-            self.check_guards()
 
     def get_state(self) -> dict:
         state = {k: getattr(self, k) for k in _SPHERE_STATE + _BODY_STATE}
@@ -208,18 +278,21 @@ class DEMModel:
                                                 self._par)
         self.start, self.nbr, self.code, self.order = start, nbr, code, order
         self.rank = neighbours.ranks(order)
-        self._pack()
         self.x_build = self.x.copy()
+        self._pack()
         self.rebuilds += 1
         self._threads = -1
+        if self._ranked:
+            self._gather()
 
     def _buffers(self):
-        self._par = use_threads(len(self.x))
+        self._par = use_threads(self.P.shape[0])
         nt = numba.get_num_threads() if self._par else 1
         if nt != self._threads:
             self._threads = nt
-            n = len(self.x)
+            n = self.P.shape[0]
             self.bounds = neighbours.chunk_bounds(self.start, nt)
+            self.windows = neighbours.chunk_windows(self.start, self.nbr, self.bounds)
             self.fbuf = np.zeros((nt, n, 3))  # cleared by each thread in the pair pass
             self.tbuf = np.zeros((nt, n, 3))
             self.worst = np.zeros((nt, 3))
@@ -229,16 +302,27 @@ class DEMModel:
         forces.pair_forces[self._par](self._normal_arg, self._tangential_arg, self._cohesion_arg, self.P, self.start,
                                       self.nbr, self.code, self.shifts, self.hist, self.kn_t, self.kt_t, self.zeta_t,
                                       self.mu_t, self.eps_t, self.sigma, self.rcoh, self.dt, update, self.bounds,
-                                      self.fbuf, self.tbuf, self.worst, self.gamma_t)
-        wall_max = close_step[self._par](
-            self._normal_arg, self._tangential_arg, self.fbuf, self.tbuf, self.rank, self.external_force,
+                                      self.windows, self.fbuf, self.tbuf, self.worst, self.gamma_t)
+        if self._ranked:
+            wall_max = close_step_ranked[self._par](
+                self._normal_arg, self._tangential_arg, self.fbuf, self.tbuf, self.windows, self.bounds, self.order,
+                self.external_force, self.external_torque, self.P, self.wpoint, self.wnormal, self.wvel, self.wmat,
+                self.whr, self.kn_t, self.kt_t, self.zeta_t, self.mu_t, self.defined, self.dt, update, self.gravity,
+                kick, self.fr, self.tqr, self.wwr)
+            self._stale = True
+        else:
+            wall_max = self._close_step_ids(update, kick)
+        lim = self.params.max_overlap_fraction
+        if self.worst[:, 0].max() > lim or wall_max > lim:
+            self._raise_overlap()
+
+    def _close_step_ids(self, update: int, kick: int) -> float:
+        return close_step[self._par](
+            self._normal_arg, self._tangential_arg, self.fbuf, self.tbuf, self.windows, self.rank, self.external_force,
             self.external_torque, self.x, self.v, self.w, self.radius, self.mass, self.kind, self.immobile,
             self.material, self.wpoint, self.wnormal, self.wvel, self.wmat, self.wall_hist, self.kn_t, self.kt_t,
             self.zeta_t, self.mu_t, self.defined, self.dt, update, self.gravity, kick, self.f, self.tq,
             self.wall_worst)
-        lim = self.params.max_overlap_fraction
-        if self.worst[:, 0].max() > lim or wall_max > lim:
-            self._raise_overlap()
 
     def _close_step_forces(self):
         if len(self.X):

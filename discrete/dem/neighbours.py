@@ -234,3 +234,25 @@ def chunk_bounds(start: np.ndarray, nchunks: int) -> np.ndarray:
     targets = (np.arange(1, nchunks) * total) // max(nchunks, 1)
     inner = np.searchsorted(start, targets, side="left")
     return np.concatenate([[0], inner, [start.shape[0] - 1]]).astype(np.int64)
+
+
+@jit
+def chunk_windows(start, nbr, bounds):
+    """Ranks each thread's pair pass writes to: ``[lo, hi)`` per chunk of ``bounds``, its own
+    ranks and every list partner of them.  Only these rows of a thread's force buffer are
+    cleared and summed (a thread's partners lie mostly in its own range, so the other
+    thread's buffer is read in the narrow overlap only)."""
+    nt = bounds.shape[0] - 1
+    out = np.empty((nt, 2), np.int64)
+    for t in range(nt):
+        lo = bounds[t]
+        hi = bounds[t + 1]
+        for k in range(start[bounds[t]], start[bounds[t + 1]]):
+            j = nbr[k]
+            if j < lo:
+                lo = j
+            if j + 1 > hi:
+                hi = j + 1
+        out[t, 0] = lo
+        out[t, 1] = hi
+    return out
