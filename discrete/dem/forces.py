@@ -20,6 +20,7 @@ import numba as nb
 import numpy as np
 
 from ._jit import jit, jit_inline, pjit
+from .neighbours import BLOCK_SHIFT
 from .pieces import cohesion_active, cohesion_force, normal_force, tangential_force
 
 #: doubles per packed sphere record
@@ -77,10 +78,10 @@ def pair_meff(mi, mj, immi, immj):
 
 @pjit
 def pair_forces(normal, tangential, cohesion, P, start, nbr, code, shifts, hist, kn_t, kt_t, zeta_t, mu_t,
-                eps_t, sigma, rcoh, dt, update, bounds, windows, fbuf, tbuf, worst, gamma_t):
+                eps_t, sigma, rcoh, dt, update, bounds, blocks, fbuf, tbuf, worst, gamma_t):
     """The pair forces of ranks ``bounds[t]:bounds[t+1]`` into the buffers ``fbuf[t]`` /
-    ``tbuf[t]`` (rank order; each thread first clears the rows ``windows[t]`` it writes,
-    :func:`discrete.dem.neighbours.chunk_windows`; the other rows are never read);
+    ``tbuf[t]`` (rank order; each thread first clears the blocks of rows it writes,
+    ``blocks[t]``, :func:`discrete.dem.neighbours.chunk_blocks`; the others are never read);
     ``worst[t] = (ratio, s, p)`` is the largest overlap over the smaller radius seen by
     thread ``t`` (ranks ``s < p``).  ``gamma_t`` holds the damping rate per material pair
     when every sphere has the same mass and none is immobile (zeros otherwise)."""
@@ -90,8 +91,13 @@ def pair_forces(normal, tangential, cohesion, P, start, nbr, code, shifts, hist,
     for t in nb.prange(nt):
         fb = fbuf[t]
         tb = tbuf[t]
-        fb[windows[t, 0]:windows[t, 1], :] = 0.0
-        tb[windows[t, 0]:windows[t, 1], :] = 0.0
+        n = fb.shape[0]
+        for b in range(blocks.shape[1]):
+            if blocks[t, b]:
+                for s in range(b << BLOCK_SHIFT, min((b + 1) << BLOCK_SHIFT, n)):
+                    for a in range(3):
+                        fb[s, a] = 0.0
+                        tb[s, a] = 0.0
         wmax = 0.0
         wi = -1
         wj = -1

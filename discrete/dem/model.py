@@ -292,7 +292,7 @@ class DEMModel:
             self._threads = nt
             n = self.P.shape[0]
             self.bounds = neighbours.chunk_bounds(self.start, nt)
-            self.windows = neighbours.chunk_windows(self.start, self.nbr, self.bounds)
+            self.blocks = neighbours.chunk_blocks(self.start, self.nbr, self.bounds)
             self.fbuf = np.zeros((nt, n, 3))  # cleared by each thread in the pair pass
             self.tbuf = np.zeros((nt, n, 3))
             self.worst = np.zeros((nt, 3))
@@ -302,10 +302,10 @@ class DEMModel:
         forces.pair_forces[self._par](self._normal_arg, self._tangential_arg, self._cohesion_arg, self.P, self.start,
                                       self.nbr, self.code, self.shifts, self.hist, self.kn_t, self.kt_t, self.zeta_t,
                                       self.mu_t, self.eps_t, self.sigma, self.rcoh, self.dt, update, self.bounds,
-                                      self.windows, self.fbuf, self.tbuf, self.worst, self.gamma_t)
+                                      self.blocks, self.fbuf, self.tbuf, self.worst, self.gamma_t)
         if self._ranked:
             wall_max = close_step_ranked[self._par](
-                self._normal_arg, self._tangential_arg, self.fbuf, self.tbuf, self.windows, self.bounds, self.order,
+                self._normal_arg, self._tangential_arg, self.fbuf, self.tbuf, self.blocks, self.bounds, self.order,
                 self.external_force, self.external_torque, self.P, self.wpoint, self.wnormal, self.wvel, self.wmat,
                 self.whr, self.kn_t, self.kt_t, self.zeta_t, self.mu_t, self.defined, self.dt, update, self.gravity,
                 kick, self.fr, self.tqr, self.wwr)
@@ -318,7 +318,7 @@ class DEMModel:
 
     def _close_step_ids(self, update: int, kick: int) -> float:
         return close_step[self._par](
-            self._normal_arg, self._tangential_arg, self.fbuf, self.tbuf, self.windows, self.rank, self.external_force,
+            self._normal_arg, self._tangential_arg, self.fbuf, self.tbuf, self.blocks, self.rank, self.external_force,
             self.external_torque, self.x, self.v, self.w, self.radius, self.mass, self.kind, self.immobile,
             self.material, self.wpoint, self.wnormal, self.wvel, self.wmat, self.wall_hist, self.kn_t, self.kt_t,
             self.zeta_t, self.mu_t, self.defined, self.dt, update, self.gravity, kick, self.f, self.tq,

@@ -15,7 +15,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from ._jit import jit, pjit
+from ._jit import jit, jit_inline, pjit
 
 
 
@@ -31,19 +31,16 @@ def shift_table(box_lo, box_hi, periodic) -> np.ndarray:
     return tab
 
 
-@jit
-def _cell_of(x, lo, cell, ncell, periodic):
-    c = np.empty(3, np.int64)
-    for a in range(3):
-        k = int(np.floor((x[a] - lo[a]) / cell[a]))
-        if periodic[a]:
-            k = k % ncell[a]
-        elif k < 0:
-            k = 0
-        elif k >= ncell[a]:
-            k = ncell[a] - 1
-        c[a] = k
-    return c
+@jit_inline
+def _cell_1d(xa, lo, cell, n, periodic):
+    k = int(np.floor((xa - lo) / cell))
+    if periodic:
+        k = k % n
+    elif k < 0:
+        k = 0
+    elif k >= n:
+        k = n - 1
+    return k
 
 
 @jit
@@ -53,8 +50,10 @@ def _bin(x, lo, cell, ncell, periodic):
     cid = np.empty(n, np.int64)
     counts = np.zeros(ncells + 1, np.int64)
     for i in range(n):
-        c = _cell_of(x[i], lo, cell, ncell, periodic)
-        cid[i] = (c[0] * ncell[1] + c[1]) * ncell[2] + c[2]
+        c0 = _cell_1d(x[i, 0], lo[0], cell[0], ncell[0], periodic[0])
+        c1 = _cell_1d(x[i, 1], lo[1], cell[1], ncell[1], periodic[1])
+        c2 = _cell_1d(x[i, 2], lo[2], cell[2], ncell[2], periodic[2])
+        cid[i] = (c0 * ncell[1] + c1) * ncell[2] + c2
         counts[cid[i] + 1] += 1
     for c in range(ncells):
         counts[c + 1] += counts[c]
@@ -67,31 +66,6 @@ def _bin(x, lo, cell, ncell, periodic):
 
 
 @jit
-def _axis_cells(c, n, periodic, out):
-    """Distinct neighbour cells along one axis; returns how many were written."""
-    if n < 3:
-        if periodic:
-            for k in range(n):
-                out[k] = k
-            return n
-        m = 0
-        for k in range(c - 1, c + 2):
-            if 0 <= k < n:
-                out[m] = k
-                m += 1
-        return m
-    m = 0
-    for k in range(c - 1, c + 2):
-        if periodic:
-            out[m] = k % n
-            m += 1
-        elif 0 <= k < n:
-            out[m] = k
-            m += 1
-    return m
-
-
-@jit
 def _pair_ok(i, j, immobile, body, material, defined):
     if immobile[i] and immobile[j]:
         return False
@@ -100,25 +74,51 @@ def _pair_ok(i, j, immobile, body, material, defined):
     return defined[material[i], material[j]] != 0
 
 
+@jit_inline
+def _axis_count(n, periodic):
+    """How many distinct neighbour cells an axis of ``n`` cells gives (see _axis_cell)."""
+    return n if (periodic and n < 3) else 3
+
+
+@jit_inline
+def _axis_cell(c, m, n, periodic):
+    """The ``m``-th neighbour cell of cell ``c`` along an axis (-1: none)."""
+    if periodic and n < 3:
+        return m
+    k = c - 1 + m
+    if periodic:
+        return k % n
+    return k if 0 <= k < n else -1
+
+
 @pjit
 def _scan(x, radius, immobile, body, material, defined, eps, rcoh, skin, lo, length, periodic,
           cell, ncell, counts, start, nbr, code, fill):
-    """Pairs of ranks ``s < p`` within reach; the inputs are in rank (cell) order."""
+    """Pairs of ranks ``s < p`` within reach; the inputs are in rank (cell) order.  Scalar
+    code throughout (no per-sphere arrays: an allocation per sphere cost more than its
+    candidate pairs)."""
     n = x.shape[0]
+    n0, n1, n2 = ncell[0], ncell[1], ncell[2]
+    p0, p1, p2 = periodic[0], periodic[1], periodic[2]
     for i in nb.prange(n):
-        ci = _cell_of(x[i], lo, cell, ncell, periodic)
-        cx = np.empty(3, np.int64)
-        cy = np.empty(3, np.int64)
-        cz = np.empty(3, np.int64)
-        nx = _axis_cells(ci[0], ncell[0], periodic[0], cx)
-        ny = _axis_cells(ci[1], ncell[1], periodic[1], cy)
-        nz = _axis_cells(ci[2], ncell[2], periodic[2], cz)
+        c0 = _cell_1d(x[i, 0], lo[0], cell[0], n0, p0)
+        c1 = _cell_1d(x[i, 1], lo[1], cell[1], n1, p1)
+        c2 = _cell_1d(x[i, 2], lo[2], cell[2], n2, p2)
         m = 0
         base = start[i]
-        for a in range(nx):
-            for b in range(ny):
-                for c in range(nz):
-                    cc = (cx[a] * ncell[1] + cy[b]) * ncell[2] + cz[c]
+        for a in range(_axis_count(n0, p0)):
+            k0 = _axis_cell(c0, a, n0, p0)
+            if k0 < 0:
+                continue
+            for b in range(_axis_count(n1, p1)):
+                k1 = _axis_cell(c1, b, n1, p1)
+                if k1 < 0:
+                    continue
+                for c in range(_axis_count(n2, p2)):
+                    k2 = _axis_cell(c2, c, n2, p2)
+                    if k2 < 0:
+                        continue
+                    cc = (k0 * n1 + k1) * n2 + k2
                     for j in range(max(counts[cc], i + 1), counts[cc + 1]):
                         if not _pair_ok(i, j, immobile, body, material, defined):
                             continue
@@ -128,13 +128,13 @@ def _scan(x, radius, immobile, body, material, defined, eps, rcoh, skin, lo, len
                         s0 = 0
                         s1 = 0
                         s2 = 0
-                        if periodic[0]:
+                        if p0:
                             s0 = -int(np.rint(d0 / length[0]))
                             d0 += s0 * length[0]
-                        if periodic[1]:
+                        if p1:
                             s1 = -int(np.rint(d1 / length[1]))
                             d1 += s1 * length[1]
-                        if periodic[2]:
+                        if p2:
                             s2 = -int(np.rint(d2 / length[2]))
                             d2 += s2 * length[2]
                         rc = radius[i] + radius[j]
@@ -236,23 +236,24 @@ def chunk_bounds(start: np.ndarray, nchunks: int) -> np.ndarray:
     return np.concatenate([[0], inner, [start.shape[0] - 1]]).astype(np.int64)
 
 
+#: ranks per block of the per-thread force buffers (a power of two: rank >> BLOCK_SHIFT)
+BLOCK_SHIFT = 5
+
+
 @jit
-def chunk_windows(start, nbr, bounds):
-    """Ranks each thread's pair pass writes to: ``[lo, hi)`` per chunk of ``bounds``, its own
-    ranks and every list partner of them.  Only these rows of a thread's force buffer are
-    cleared and summed (a thread's partners lie mostly in its own range, so the other
-    thread's buffer is read in the narrow overlap only)."""
+def chunk_blocks(start, nbr, bounds):
+    """Which blocks of ``2**BLOCK_SHIFT`` ranks each thread's pair pass writes to: its own
+    ranks and every list partner of them (``touched[t, b]``).  Only these blocks of a
+    thread's force buffer are cleared and summed: a thread's partners lie mostly in its own
+    range (and, on a periodic axis, in the blocks the cell order wraps to), so the other
+    thread's buffer is read in a few blocks only."""
     nt = bounds.shape[0] - 1
-    out = np.empty((nt, 2), np.int64)
+    n = start.shape[0] - 1
+    nblocks = (n >> BLOCK_SHIFT) + 1
+    out = np.zeros((nt, nblocks), np.uint8)
     for t in range(nt):
-        lo = bounds[t]
-        hi = bounds[t + 1]
-        for k in range(start[bounds[t]], start[bounds[t + 1]]):
-            j = nbr[k]
-            if j < lo:
-                lo = j
-            if j + 1 > hi:
-                hi = j + 1
-        out[t, 0] = lo
-        out[t, 1] = hi
+        for i in range(bounds[t], bounds[t + 1]):
+            out[t, i >> BLOCK_SHIFT] = 1
+            for k in range(start[i], start[i + 1]):
+                out[t, nbr[k] >> BLOCK_SHIFT] = 1
     return out

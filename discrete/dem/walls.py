@@ -15,6 +15,7 @@ import numpy as np
 from ._jit import jit, jit_inline, pjit
 from .forces import contact_core
 from .integrators import SPHERE_INERTIA
+from .neighbours import BLOCK_SHIFT
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -50,27 +51,46 @@ def wall_arrays(walls, index) -> dict[str, np.ndarray]:
 
 
 @jit_inline
-def _buffer_sum(fbuf, tbuf, windows, s, a):
+def _buffer_sum(fbuf, tbuf, blocks, s, a):
     """Force and torque component ``a`` of rank ``s`` summed over the per-thread buffers
-    whose window holds ``s`` (thread order: deterministic for a thread count)."""
+    that have the block of ``s`` (thread order: deterministic for a thread count)."""
     sf = 0.0
     st = 0.0
     for t in range(fbuf.shape[0]):
-        if windows[t, 0] <= s < windows[t, 1]:
+        if blocks[t, s >> BLOCK_SHIFT]:
             sf += fbuf[t, s, a]
             st += tbuf[t, s, a]
     return sf, st
 
 
 @jit_inline
+def _buffer_sums(fbuf, tbuf, blocks, s):
+    """:func:`_buffer_sum` of all three components."""
+    f0 = 0.0
+    f1 = 0.0
+    f2 = 0.0
+    t0 = 0.0
+    t1 = 0.0
+    t2 = 0.0
+    for t in range(fbuf.shape[0]):
+        if blocks[t, s >> BLOCK_SHIFT]:
+            f0 += fbuf[t, s, 0]
+            f1 += fbuf[t, s, 1]
+            f2 += fbuf[t, s, 2]
+            t0 += tbuf[t, s, 0]
+            t1 += tbuf[t, s, 1]
+            t2 += tbuf[t, s, 2]
+    return f0, f1, f2, t0, t1, t2
+
+
+@jit_inline
 def _plane_contacts(normal, tangential, ft, x0, x1, x2, v0, v1, v2, w0, w1, w2, radi, massi, mi,
-                    planes, hist_i, tables, dt, update):
-    """Add the plane-wall contacts of one sphere to its force and torque
+                    hist, s, wpoint, wnormal, wvel, wmat, kn_t, kt_t, zeta_t, mu_t, defined, dt,
+                    update):
+    """Add the plane-wall contacts of sphere row ``s`` to its force and torque
     ``ft = (f0, f1, f2, t0, t1, t2)``; returns them and the sphere's largest overlap / radius
-    against a wall (0 if none).  ``planes = (point, normal, velocity, material)``,
-    ``tables = (kn, kt, zeta, mu, defined)`` per material pair."""
-    wpoint, wnormal, wvel, wmat = planes
-    kn_t, kt_t, zeta_t, mu_t, defined = tables
+    against a wall (0 if none).  (No array view is made unless the sphere touches a wall:
+    a view per sphere costs two atomic reference-count updates.)"""
     f0, f1, f2, t0, t1_, t2_ = ft
     worst = 0.0
     for q in range(wpoint.shape[0]):
@@ -78,9 +98,9 @@ def _plane_contacts(normal, tangential, ft, x0, x1, x2, v0, v1, v2, w0, w1, w2, 
         d = ((x0 - wpoint[q, 0]) * wnormal[q, 0] + (x1 - wpoint[q, 1]) * wnormal[q, 1]
              + (x2 - wpoint[q, 2]) * wnormal[q, 2])
         if d >= radi or defined[mi, mw] == 0:
-            hist_i[q, 0] = 0.0
-            hist_i[q, 1] = 0.0
-            hist_i[q, 2] = 0.0
+            hist[s, q, 0] = 0.0
+            hist[s, q, 1] = 0.0
+            hist[s, q, 2] = 0.0
             continue
         delx = d * wnormal[q, 0]
         dely = d * wnormal[q, 1]
@@ -90,7 +110,7 @@ def _plane_contacts(normal, tangential, ft, x0, x1, x2, v0, v1, v2, w0, w1, w2, 
         if (radi - d) / radi > worst:
             worst = (radi - d) / radi
         fx, fy, fz, c1, c2, c3, fnm = contact_core(
-            normal, tangential, hist_i, q, delx, dely, delz, rsq, r, radi - r,
+            normal, tangential, hist[s], q, delx, dely, delz, rsq, r, radi - r,
             v0 - wvel[q, 0], v1 - wvel[q, 1], v2 - wvel[q, 2], radi * w0, radi * w1, radi * w2,
             massi, kn_t[mi, mw], kt_t[mi, mw], zeta_t[mi, mw], mu_t[mi, mw], dt, update, -1.0)
         f0 += fx
@@ -103,11 +123,11 @@ def _plane_contacts(normal, tangential, ft, x0, x1, x2, v0, v1, v2, w0, w1, w2, 
 
 
 @pjit
-def close_step(normal, tangential, fbuf, tbuf, windows, rank, fext, text, x, v, w, radius, mass, kind,
+def close_step(normal, tangential, fbuf, tbuf, blocks, rank, fext, text, x, v, w, radius, mass, kind,
                immobile, material, wpoint, wnormal, wvel, wmat, hist, kn_t, kt_t, zeta_t, mu_t, defined,
                dt, update, gravity, kick, f, tq, worst):
     """Everything per sphere after the pair pass, in one pass (sphere-id order; the path of
-    runs with clumps): sum the per-thread pair buffers (rank order, within their windows)
+    runs with clumps): sum the per-thread pair buffers (rank order, in the blocks they wrote)
     and the external loads ``fext``/``text`` into ``f``/``tq``, add the plane-wall
     contacts, gravity on the free spheres and, with ``kick``, their closing half kick
     (velocity Verlet).
@@ -117,12 +137,10 @@ def close_step(normal, tangential, fbuf, tbuf, windows, rank, fext, text, x, v, 
     wmax = 0.0
     dtf = 0.5 * dt
     dtfrot = dtf / SPHERE_INERTIA
-    planes = (wpoint, wnormal, wvel, wmat)
-    tables = (kn_t, kt_t, zeta_t, mu_t, defined)
     for i in nb.prange(x.shape[0]):
         s = rank[i]
         for a in range(3):
-            sf, st = _buffer_sum(fbuf, tbuf, windows, s, a)
+            sf, st = _buffer_sum(fbuf, tbuf, blocks, s, a)
             f[i, a] = sf + fext[i, a]
             tq[i, a] = st + text[i, a]
         worst[i] = 0.0
@@ -133,7 +151,8 @@ def close_step(normal, tangential, fbuf, tbuf, windows, rank, fext, text, x, v, 
         (f[i, 0], f[i, 1], f[i, 2], tq[i, 0], tq[i, 1], tq[i, 2], worst[i]) = _plane_contacts(
             normal, tangential, (f[i, 0], f[i, 1], f[i, 2], tq[i, 0], tq[i, 1], tq[i, 2]),
             x[i, 0], x[i, 1], x[i, 2], v[i, 0], v[i, 1], v[i, 2], w[i, 0], w[i, 1], w[i, 2],
-            radi, m, material[i], planes, hist[i], tables, dt, update)
+            radi, m, material[i], hist, i, wpoint, wnormal, wvel, wmat, kn_t, kt_t, zeta_t, mu_t,
+            defined, dt, update)
         wmax = max(wmax, worst[i])
         if kind[i] != 0:
             continue
@@ -153,52 +172,71 @@ def close_step(normal, tangential, fbuf, tbuf, windows, rank, fext, text, x, v, 
 
 
 @pjit
-def close_step_ranked(normal, tangential, fbuf, tbuf, windows, bounds, order, fext, text, P,
+def close_step_ranked(normal, tangential, fbuf, tbuf, blocks, bounds, order, fext, text, P,
                       wpoint, wnormal, wvel, wmat, hist, kn_t, kt_t, zeta_t, mu_t, defined, dt,
                       update, gravity, kick, f, tq, worst):
     """:func:`close_step` for runs without clumps, on the rank-ordered state: positions and
     velocities in the packed records ``P``, forces ``f``/``tq``, wall history ``hist`` and
     ``worst`` all indexed by rank; thread ``t`` takes the ranks of its pair-pass chunk
-    ``bounds[t]:bounds[t+1]``, so each thread writes only rows it owns (the external loads
-    are read at the spheres' ids, ``order[s]``).  The same arithmetic, in the same order, as
-    :func:`close_step`."""
+    ``bounds[t]:bounds[t+1]``, so each thread writes only rows it owns.  The external loads
+    (sphere-id order) are gathered first in a loop of their own; the sums then run in
+    registers.  The same arithmetic, in the same order, as :func:`close_step`."""
     dtf = 0.5 * dt
     dtfrot = dtf / SPHERE_INERTIA
-    planes = (wpoint, wnormal, wvel, wmat)
-    tables = (kn_t, kt_t, zeta_t, mu_t, defined)
     nt = bounds.shape[0] - 1
+    nw = wpoint.shape[0]
+    g0 = gravity[0]
+    g1 = gravity[1]
+    g2 = gravity[2]
     wmaxs = np.zeros(nt)
     for t in nb.prange(nt):
-        wmax = 0.0
-        for s in range(bounds[t], bounds[t + 1]):
+        lo = bounds[t]
+        hi = bounds[t + 1]
+        for s in range(lo, hi):
             i = order[s]
             for a in range(3):
-                sf, st = _buffer_sum(fbuf, tbuf, windows, s, a)
-                f[s, a] = sf + fext[i, a]
-                tq[s, a] = st + text[i, a]
-            worst[s] = 0.0
+                f[s, a] = fext[i, a]
+                tq[s, a] = text[i, a]
+        wmax = 0.0
+        for s in range(lo, hi):
+            f0, f1, f2, t0, t1, t2 = _buffer_sums(fbuf, tbuf, blocks, s)
+            f0 += f[s, 0]
+            f1 += f[s, 1]
+            f2 += f[s, 2]
+            t0 += tq[s, 0]
+            t1 += tq[s, 1]
+            t2 += tq[s, 2]
             code = int(P[s, 11])
-            if code & 1:
-                continue
-            radi = P[s, 3]
-            m = P[s, 7]
-            (f[s, 0], f[s, 1], f[s, 2], tq[s, 0], tq[s, 1], tq[s, 2], worst[s]) = _plane_contacts(
-                normal, tangential, (f[s, 0], f[s, 1], f[s, 2], tq[s, 0], tq[s, 1], tq[s, 2]),
-                P[s, 0], P[s, 1], P[s, 2], P[s, 4], P[s, 5], P[s, 6], P[s, 8], P[s, 9], P[s, 10],
-                radi, m, code >> 1, planes, hist[s], tables, dt, update)
-            wmax = max(wmax, worst[s])
-            f[s, 0] += m * gravity[0]
-            f[s, 1] += m * gravity[1]
-            f[s, 2] += m * gravity[2]
-            if kick:
-                dtfm = dtf / m
-                P[s, 4] += dtfm * f[s, 0]
-                P[s, 5] += dtfm * f[s, 1]
-                P[s, 6] += dtfm * f[s, 2]
-                dtirotate = dtfrot / (radi * radi * m)
-                P[s, 8] += dtirotate * tq[s, 0]
-                P[s, 9] += dtirotate * tq[s, 1]
-                P[s, 10] += dtirotate * tq[s, 2]
+            ws = 0.0
+            if code & 1 == 0:
+                radi = P[s, 3]
+                m = P[s, 7]
+                if nw:
+                    f0, f1, f2, t0, t1, t2, ws = _plane_contacts(
+                        normal, tangential, (f0, f1, f2, t0, t1, t2), P[s, 0], P[s, 1], P[s, 2],
+                        P[s, 4], P[s, 5], P[s, 6], P[s, 8], P[s, 9], P[s, 10], radi, m, code >> 1,
+                        hist, s, wpoint, wnormal, wvel, wmat, kn_t, kt_t, zeta_t, mu_t, defined,
+                        dt, update)
+                    wmax = max(wmax, ws)
+                f0 += m * g0
+                f1 += m * g1
+                f2 += m * g2
+                if kick:
+                    dtfm = dtf / m
+                    P[s, 4] += dtfm * f0
+                    P[s, 5] += dtfm * f1
+                    P[s, 6] += dtfm * f2
+                    dtirotate = dtfrot / (radi * radi * m)
+                    P[s, 8] += dtirotate * t0
+                    P[s, 9] += dtirotate * t1
+                    P[s, 10] += dtirotate * t2
+            worst[s] = ws
+            f[s, 0] = f0
+            f[s, 1] = f1
+            f[s, 2] = f2
+            tq[s, 0] = t0
+            tq[s, 1] = t1
+            tq[s, 2] = t2
         wmaxs[t] = wmax
     return wmaxs.max()
 
