@@ -43,8 +43,22 @@ def _cell_1d(xa, lo, cell, n, periodic):
     return k
 
 
+def cell_slots(ncell) -> np.ndarray:
+    """Position of every cell (row-major id ``(c0 n1 + c1) n2 + c2``) along a Morton
+    (Z-order) curve: cells near in space are near in rank, in every direction, so the
+    partners of a range of ranks lie in a compact block of memory."""
+    c = np.indices(tuple(int(v) for v in ncell)).reshape(3, -1).astype(np.uint64)
+    key = np.zeros(c.shape[1], np.uint64)
+    for bit in range(21):
+        for a in range(3):
+            key |= ((c[a] >> np.uint64(bit)) & np.uint64(1)) << np.uint64(3 * bit + a)
+    slots = np.empty(key.size, np.int64)
+    slots[np.argsort(key, kind="stable")] = np.arange(key.size)
+    return slots
+
+
 @jit
-def _bin(x, lo, cell, ncell, periodic):
+def _bin(x, lo, cell, ncell, periodic, slot_of):
     n = x.shape[0]
     ncells = ncell[0] * ncell[1] * ncell[2]
     cid = np.empty(n, np.int64)
@@ -53,7 +67,7 @@ def _bin(x, lo, cell, ncell, periodic):
         c0 = _cell_1d(x[i, 0], lo[0], cell[0], ncell[0], periodic[0])
         c1 = _cell_1d(x[i, 1], lo[1], cell[1], ncell[1], periodic[1])
         c2 = _cell_1d(x[i, 2], lo[2], cell[2], ncell[2], periodic[2])
-        cid[i] = (c0 * ncell[1] + c1) * ncell[2] + c2
+        cid[i] = slot_of[(c0 * ncell[1] + c1) * ncell[2] + c2]
         counts[cid[i] + 1] += 1
     for c in range(ncells):
         counts[c + 1] += counts[c]
@@ -93,7 +107,7 @@ def _axis_cell(c, m, n, periodic):
 
 @pjit
 def _scan(x, radius, immobile, body, material, defined, eps, rcoh, skin, lo, length, periodic,
-          cell, ncell, counts, start, nbr, code, fill):
+          cell, ncell, slot_of, counts, start, nbr, code, fill):
     """Pairs of ranks ``s < p`` within reach; the inputs are in rank (cell) order.  Scalar
     code throughout (no per-sphere arrays: an allocation per sphere cost more than its
     candidate pairs)."""
@@ -118,7 +132,7 @@ def _scan(x, radius, immobile, body, material, defined, eps, rcoh, skin, lo, len
                     k2 = _axis_cell(c2, c, n2, p2)
                     if k2 < 0:
                         continue
-                    cc = (k0 * n1 + k1) * n2 + k2
+                    cc = slot_of[(k0 * n1 + k1) * n2 + k2]
                     for j in range(max(counts[cc], i + 1), counts[cc + 1]):
                         if not _pair_ok(i, j, immobile, body, material, defined):
                             continue
@@ -188,19 +202,20 @@ def build(x, radius, immobile, body, material, defined, eps, rcoh, skin, box_lo,
     while ncell.prod() > max(8 * len(x), 27):  # sparse system in a big box: coarser cells
         ncell = np.maximum(ncell // 2, 1)
     cell = length / ncell
-    counts, order = _bin(x, lo, cell, ncell, per)
+    slot_of = cell_slots(ncell)
+    counts, order = _bin(x, lo, cell, ncell, per, slot_of)
     xs, rs, ims, bs, ms = x[order], radius[order], immobile[order], body[order], material[order]
     n = x.shape[0]
     start = np.zeros(n + 1, np.int64)
     dummy_i = np.empty(0, np.int32)
     dummy_c = np.empty(0, np.int8)
-    _scan[threads](xs, rs, ims, bs, ms, defined, eps, rcoh, skin, lo, length, per, cell, ncell, counts, start,
-                   dummy_i, dummy_c, False)
+    _scan[threads](xs, rs, ims, bs, ms, defined, eps, rcoh, skin, lo, length, per, cell, ncell, slot_of, counts,
+                   start, dummy_i, dummy_c, False)
     np.cumsum(start, out=start)
     nbr = np.empty(start[-1], np.int32)
     code = np.empty(start[-1], np.int8)
-    _scan[threads](xs, rs, ims, bs, ms, defined, eps, rcoh, skin, lo, length, per, cell, ncell, counts, start,
-                   nbr, code, True)
+    _scan[threads](xs, rs, ims, bs, ms, defined, eps, rcoh, skin, lo, length, per, cell, ncell, slot_of, counts,
+                   start, nbr, code, True)
     return start, nbr, code, order
 
 
