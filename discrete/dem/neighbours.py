@@ -1,7 +1,8 @@
 """Verlet lists built from cell lists (linear in N), rebuilt when a sphere has moved half the skin.
 
-Every build ranks the spheres by cell (``order``: rank -> sphere id), so that neighbours in
-space are near in memory (LAMMPS sorts its atoms the same way).  The list is a half list over
+Every build ranks the spheres by cell (``order``: rank -> sphere id), the cells taken along
+a Morton (Z-order) curve, so that neighbours in space are near in memory in every direction
+(LAMMPS sorts its atoms by bins in the same spirit).  The list is a half list over
 ranks in CSR form: rank ``s`` has the partners ``p > s`` in ``nbr[start[s]:start[s+1]]`` with
 the periodic image code ``code[k]`` (index into a 27-row table of box shifts fixed at build
 time, as LAMMPS' ghost atoms are).  Pairs that can never
