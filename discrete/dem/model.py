@@ -120,6 +120,11 @@ class DEMModel:
         self.fr, self.tqr, self.xbr = (np.zeros((n, 3)) for _ in range(3))
         self.whr = np.zeros((n, len(self.walls), 3))
         self.wwr = np.zeros(n)
+        #: the closing pass of a step also makes the first half of the next one ("ahead"):
+        #: Pn then keeps the step-end positions and velocities the users see
+        self.Pn = np.zeros_like(self.P)
+        self._ahead = False
+        self._moved = np.zeros(1)
         self._threads = -1
         self._par = use_threads(n)
         if len(self.X):
@@ -160,18 +165,25 @@ class DEMModel:
         if self._touched:
             self._gather()
         self._stale = True
+        ahead_moved = float(self._moved.max()) if self._ahead else 0.0   # (before _buffers resizes it)
         self._buffers()
-        moved = integrators.ranked_first_half[self._par](self.P, self.fr, self.tqr, self.params.dt, self.xbr,
-                                                         self.bounds)
+        if self._ahead:        # the first half was done by the last step's closing pass
+            moved = ahead_moved
+        else:
+            moved = integrators.ranked_first_half[self._par](self.P, self.fr, self.tqr, self.params.dt, self.xbr,
+                                                             self.bounds)
+        self._ahead = False
         if moved > (0.5 * self.params.skin) ** 2:
             self._rebuild()
-        self._forces(update=1, kick=1)  # pair pass, then walls, gravity and the closing kick
+        # pair pass, then walls, gravity, the closing kick and the next step's first half
+        self._forces(update=1, kick=1, drift=1)
 
     def _public(self) -> None:
         """Bring the id-ordered arrays up to date (they are about to be handed out)."""
         if self.__dict__.get("_stale", False):
             self._stale = False
-            integrators.scatter_ranked(self.order, self.P, self.fr, self.tqr, self.xbr, self.whr, self.wwr,
+            integrators.scatter_ranked(self.order, self.Pn if self._ahead else self.P, self.fr, self.tqr, self.xbr,
+                                       self.whr, self.wwr,
                                        self._x, self._v, self._w, self._f, self._tq, self._x_build,
                                        self._wall_hist, self._wall_worst)
         self._touched = True
@@ -182,6 +194,7 @@ class DEMModel:
                                   self.whr, self.wwr)
         self._touched = False
         self._stale = False
+        self._ahead = False
 
     def _step_ids(self) -> None:
         p = self.params
@@ -292,12 +305,13 @@ class DEMModel:
             self._threads = nt
             n = self.P.shape[0]
             self.bounds = neighbours.chunk_bounds(self.start, nt)
+            self._moved = np.zeros(nt)
             self.blocks = neighbours.chunk_blocks(self.start, self.nbr, self.bounds)
             self.fbuf = np.zeros((nt, n, 3))  # cleared by each thread in the pair pass
             self.tbuf = np.zeros((nt, n, 3))
             self.worst = np.zeros((nt, 3))
 
-    def _forces(self, update: int, kick: int):
+    def _forces(self, update: int, kick: int, drift: int = 0):
         self._buffers()
         forces.pair_forces[self._par](self._normal_arg, self._tangential_arg, self._cohesion_arg, self.P, self.start,
                                       self.nbr, self.code, self.shifts, self.hist, self.kn_t, self.kt_t, self.zeta_t,
@@ -308,8 +322,9 @@ class DEMModel:
                 self._normal_arg, self._tangential_arg, self.fbuf, self.tbuf, self.blocks, self.bounds, self.order,
                 self.external_force, self.external_torque, self.P, self.wpoint, self.wnormal, self.wvel, self.wmat,
                 self.whr, self.kn_t, self.kt_t, self.zeta_t, self.mu_t, self.defined, self.dt, update, self.gravity,
-                kick, self.fr, self.tqr, self.wwr)
+                kick, self.fr, self.tqr, self.wwr, drift, self.Pn, self.xbr, self._moved)
             self._stale = True
+            self._ahead = bool(drift)
         else:
             wall_max = self._close_step_ids(update, kick)
         lim = self.params.max_overlap_fraction
