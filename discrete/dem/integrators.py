@@ -76,6 +76,30 @@ def spheres_first_half_packed(x, v, w, f, tq, mass, radius, kind, dt, x_build, r
     return dmax
 
 
+@jit_inline
+def ranked_kick_drift(P, s, f0, f1, f2, t0, t1, t2, dt, dtf, dtfrot, x_build):
+    """Half kick and drift of rank ``s`` of the packed records with force ``f`` and torque
+    ``t`` (the arithmetic of :func:`_kick_drift`); its squared displacement since the
+    build."""
+    m = P[s, 7]
+    r = P[s, 3]
+    dtfm = dtf / m
+    P[s, 4] += dtfm * f0
+    P[s, 5] += dtfm * f1
+    P[s, 6] += dtfm * f2
+    P[s, 0] += dt * P[s, 4]
+    P[s, 1] += dt * P[s, 5]
+    P[s, 2] += dt * P[s, 6]
+    dtirotate = dtfrot / (r * r * m)
+    P[s, 8] += dtirotate * t0
+    P[s, 9] += dtirotate * t1
+    P[s, 10] += dtirotate * t2
+    d0 = P[s, 0] - x_build[s, 0]
+    d1 = P[s, 1] - x_build[s, 1]
+    d2 = P[s, 2] - x_build[s, 2]
+    return d0 * d0 + d1 * d1 + d2 * d2
+
+
 @pjit
 def ranked_first_half(P, f, tq, dt, x_build, bounds):
     """:func:`spheres_first_half` on the rank-ordered state of runs without clumps
@@ -91,23 +115,8 @@ def ranked_first_half(P, f, tq, dt, x_build, bounds):
         for s in range(bounds[t], bounds[t + 1]):
             if int(P[s, 11]) & 1:
                 continue
-            m = P[s, 7]
-            r = P[s, 3]
-            dtfm = dtf / m
-            P[s, 4] += dtfm * f[s, 0]
-            P[s, 5] += dtfm * f[s, 1]
-            P[s, 6] += dtfm * f[s, 2]
-            P[s, 0] += dt * P[s, 4]
-            P[s, 1] += dt * P[s, 5]
-            P[s, 2] += dt * P[s, 6]
-            dtirotate = dtfrot / (r * r * m)
-            P[s, 8] += dtirotate * tq[s, 0]
-            P[s, 9] += dtirotate * tq[s, 1]
-            P[s, 10] += dtirotate * tq[s, 2]
-            d0 = P[s, 0] - x_build[s, 0]
-            d1 = P[s, 1] - x_build[s, 1]
-            d2 = P[s, 2] - x_build[s, 2]
-            d = max(d, d0 * d0 + d1 * d1 + d2 * d2)
+            d = max(d, ranked_kick_drift(P, s, f[s, 0], f[s, 1], f[s, 2], tq[s, 0], tq[s, 1],
+                                         tq[s, 2], dt, dtf, dtfrot, x_build))
         dmax[t] = d
     return dmax.max()
 

@@ -14,7 +14,7 @@ import numpy as np
 
 from ._jit import jit, jit_inline, pjit
 from .forces import contact_core
-from .integrators import SPHERE_INERTIA
+from .integrators import SPHERE_INERTIA, ranked_kick_drift
 from .neighbours import BLOCK_SHIFT
 
 
@@ -171,30 +171,6 @@ def close_step(normal, tangential, fbuf, tbuf, blocks, rank, fext, text, x, v, w
     return wmax
 
 
-@jit_inline
-def _next_first_half(P, s, f0, f1, f2, t0, t1, t2, dt, dtf, dtfrot, x_build):
-    """Half kick and drift of rank ``s`` with its new force (the first half of the next
-    step, the arithmetic of ``ranked_first_half``); its squared displacement since the
-    build."""
-    m = P[s, 7]
-    r = P[s, 3]
-    dtfm = dtf / m
-    P[s, 4] += dtfm * f0
-    P[s, 5] += dtfm * f1
-    P[s, 6] += dtfm * f2
-    P[s, 0] += dt * P[s, 4]
-    P[s, 1] += dt * P[s, 5]
-    P[s, 2] += dt * P[s, 6]
-    dtirotate = dtfrot / (r * r * m)
-    P[s, 8] += dtirotate * t0
-    P[s, 9] += dtirotate * t1
-    P[s, 10] += dtirotate * t2
-    d0 = P[s, 0] - x_build[s, 0]
-    d1 = P[s, 1] - x_build[s, 1]
-    d2 = P[s, 2] - x_build[s, 2]
-    return d0 * d0 + d1 * d1 + d2 * d2
-
-
 @pjit
 def close_step_ranked(normal, tangential, fbuf, tbuf, blocks, bounds, order, fext, text, P,
                       wpoint, wnormal, wvel, wmat, hist, kn_t, kt_t, zeta_t, mu_t, defined, dt,
@@ -207,7 +183,7 @@ def close_step_ranked(normal, tangential, fbuf, tbuf, blocks, bounds, order, fex
     registers.  The same arithmetic, in the same order, as :func:`close_step`.
 
     With ``drift`` the pass goes on with the first half of the next step for each sphere
-    (its half kick and drift, as :func:`discrete.dem.integrators.ranked_first_half`, which
+    (its half kick and drift, :func:`discrete.dem.integrators.ranked_kick_drift`, which
     needs only the sphere's own new force): the step-end positions and velocities are kept
     in ``Pn`` (same columns as ``P``), ``P`` moves on, and ``moved[t]`` receives the largest
     squared displacement since the build of thread ``t``'s spheres.  One pass and one
@@ -266,8 +242,8 @@ def close_step_ranked(normal, tangential, fbuf, tbuf, blocks, bounds, order, fex
                 for a in range(11):
                     Pn[s, a] = P[s, a]
                 if code & 1 == 0:
-                    dmax = max(dmax, _next_first_half(P, s, f0, f1, f2, t0, t1, t2, dt, dtf,
-                                                      dtfrot, x_build))
+                    dmax = max(dmax, ranked_kick_drift(P, s, f0, f1, f2, t0, t1, t2, dt, dtf,
+                                                       dtfrot, x_build))
             worst[s] = ws
             f[s, 0] = f0
             f[s, 1] = f1
