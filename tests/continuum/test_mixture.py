@@ -2,7 +2,6 @@
 dataset contract (spec continuum.md 3.5, data.md)."""
 import numpy as np
 import pytest
-import scipy.sparse as sp
 import xarray as xr
 
 from continuum.dataset import write_dataset
