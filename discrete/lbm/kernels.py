@@ -273,6 +273,7 @@ _ICZ = _C[:, 2].astype(np.int64)
 
 @nb.njit(inline="always", **JIT)
 def _shift(i, c, n):
+    """``i + c`` wrapped into ``[0, n)`` (``|c| <= 1``, no modulo)."""
     j = i + c
     if j >= n:
         j -= n

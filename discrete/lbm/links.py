@@ -14,13 +14,10 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from discrete.lbm.kernels import JIT, _CX, _CY, _CZ
+from discrete.lbm.kernels import JIT, _CX, _CY, _CZ, _shift as _step
+from discrete.lbm.lattice import C
 
-_IC = np.array([[0, 0, 0], [1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1],
-                [1, 1, 0], [-1, -1, 0], [1, -1, 0], [-1, 1, 0], [1, 0, 1], [-1, 0, -1],
-                [1, 0, -1], [-1, 0, 1], [0, 1, 1], [0, -1, -1], [0, 1, -1], [0, -1, 1]],
-               dtype=np.int64)
-_OPP = np.array([0] + [i + 1 if i % 2 else i - 1 for i in range(1, 19)], dtype=np.int64)
+_IC = np.ascontiguousarray(C, dtype=np.int64)
 
 
 @nb.njit(inline="always", **JIT)
@@ -31,16 +28,6 @@ def _wrap(d, n, periodic):
         elif d < -0.5 * n:
             d += n
     return d
-
-
-@nb.njit(inline="always", **JIT)
-def _step(i, c, n):
-    j = i + c
-    if j >= n:
-        j -= n
-    elif j < 0:
-        j += n
-    return j
 
 
 @nb.njit(inline="always", **JIT)

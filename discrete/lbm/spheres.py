@@ -27,8 +27,9 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from discrete.lbm.kernels import JIT, _CX, _CY, _CZ, _W, node_density, slot_xyz
-from discrete.lbm.links import _IC, _OPP, _step, _wrap, link_lever
+from discrete.lbm.kernels import JIT, _CX, _CY, _CZ, _OPPI as _OPP, _W, _shift as _step, \
+    node_density, slot_xyz
+from discrete.lbm.links import _IC, _wrap, link_lever
 
 
 @nb.njit(**JIT)
