@@ -84,6 +84,23 @@ def _buffer_sums(fbuf, tbuf, blocks, s):
 
 
 @jit_inline
+def _plane_distance(x0, x1, x2, wpoint, wnormal, q):
+    """Signed distance of a centre from plane ``q`` (positive on the domain side)."""
+    return ((x0 - wpoint[q, 0]) * wnormal[q, 0] + (x1 - wpoint[q, 1]) * wnormal[q, 1]
+            + (x2 - wpoint[q, 2]) * wnormal[q, 2])
+
+
+@jit_inline
+def _plane_branch(d, wnormal, q):
+    """``del = d n`` (centre minus contact point), its square and its length."""
+    delx = d * wnormal[q, 0]
+    dely = d * wnormal[q, 1]
+    delz = d * wnormal[q, 2]
+    rsq = delx * delx + dely * dely + delz * delz
+    return delx, dely, delz, rsq, math.sqrt(rsq)
+
+
+@jit_inline
 def _plane_contacts(normal, tangential, ft, x0, x1, x2, v0, v1, v2, w0, w1, w2, radi, massi, mi,
                     hist, s, wpoint, wnormal, wvel, wmat, kn_t, kt_t, zeta_t, mu_t, defined, dt,
                     update):
@@ -95,18 +112,13 @@ def _plane_contacts(normal, tangential, ft, x0, x1, x2, v0, v1, v2, w0, w1, w2, 
     worst = 0.0
     for q in range(wpoint.shape[0]):
         mw = wmat[q]
-        d = ((x0 - wpoint[q, 0]) * wnormal[q, 0] + (x1 - wpoint[q, 1]) * wnormal[q, 1]
-             + (x2 - wpoint[q, 2]) * wnormal[q, 2])
+        d = _plane_distance(x0, x1, x2, wpoint, wnormal, q)
         if d >= radi or defined[mi, mw] == 0:
             hist[s, q, 0] = 0.0
             hist[s, q, 1] = 0.0
             hist[s, q, 2] = 0.0
             continue
-        delx = d * wnormal[q, 0]
-        dely = d * wnormal[q, 1]
-        delz = d * wnormal[q, 2]
-        rsq = delx * delx + dely * dely + delz * delz
-        r = math.sqrt(rsq)
+        delx, dely, delz, rsq, r = _plane_branch(d, wnormal, q)
         if (radi - d) / radi > worst:
             worst = (radi - d) / radi
         fx, fy, fz, c1, c2, c3, fnm = contact_core(
@@ -269,15 +281,10 @@ def wall_contact_list(normal, tangential, x, v, w, radius, mass, immobile, mater
         mi = material[i]
         for q in range(wpoint.shape[0]):
             mw = wmat[q]
-            d = ((x[i, 0] - wpoint[q, 0]) * wnormal[q, 0] + (x[i, 1] - wpoint[q, 1]) * wnormal[q, 1]
-                 + (x[i, 2] - wpoint[q, 2]) * wnormal[q, 2])
+            d = _plane_distance(x[i, 0], x[i, 1], x[i, 2], wpoint, wnormal, q)
             if d >= radi or defined[mi, mw] == 0:
                 continue
-            delx = d * wnormal[q, 0]
-            dely = d * wnormal[q, 1]
-            delz = d * wnormal[q, 2]
-            rsq = delx * delx + dely * dely + delz * delz
-            r = math.sqrt(rsq)
+            delx, dely, delz, rsq, r = _plane_branch(d, wnormal, q)
             fx, fy, fz, t1, t2, t3, fnm = contact_core(
                 normal, tangential, hist[i], q, delx, dely, delz, rsq, r, radi - r,
                 v[i, 0] - wvel[q, 0], v[i, 1] - wvel[q, 1], v[i, 2] - wvel[q, 2],
