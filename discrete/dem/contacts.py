@@ -17,10 +17,12 @@ Pieces
 normal ``(overlap, rinv, rsqinv, vnnr, meff, kn, gamma_n) -> ccel``
     ``vnnr = (v_i - v_j) . del`` (negative while approaching); ``gamma_n`` (1/s) is the
     damping rate ``2 zeta sqrt(kn / meff)`` of the pair.
-tangential ``(hist, k, vtr1, vtr2, vtr3, delx, dely, delz, rsqinv, fn, kt, dt, update) -> (fs1, fs2, fs3)``
-    ``vtr`` is the relative tangential velocity of the contact point, ``hist[k]`` the stored
-    tangential displacement (updated in place), ``fn`` the Coulomb limit ``mu |F_n|``;
-    ``update = 0`` evaluates the force without advancing the history (set-up force call).
+tangential ``(s0, s1, s2, vtr1, vtr2, vtr3, delx, dely, delz, rsqinv, fn, kt, dt, update) -> (fs1, fs2, fs3, s0', s1', s2')``
+    ``vtr`` is the relative tangential velocity of the contact point, ``s`` the stored
+    tangential displacement of the contact and ``s'`` its new value (the caller stores it:
+    a piece is a pure function, which lets the pair kernel run it on batches of contacts in
+    SIMD lanes), ``fn`` the Coulomb limit ``mu |F_n|``; ``update = 0`` evaluates the force
+    without advancing the history (set-up force call).
 cohesion ``(r, eps, sigma, rcut) -> F``
     radial force between centres (positive repulsive) for ``r < rcut``.
 """
@@ -107,13 +109,10 @@ def _zeta_clamped(e: float) -> float:
 
 # -- tangential pieces ------------------------------------------------------------------
 @jit_inline
-def history_tangential(hist, k, vtr1, vtr2, vtr3, delx, dely, delz, rsqinv, fn, kt, dt,
+def history_tangential(s0, s1, s2, vtr1, vtr2, vtr3, delx, dely, delz, rsqinv, fn, kt, dt,
                        update):
     """Linear spring on the accumulated tangential displacement, projected onto the tangent
     plane every step and truncated at the Coulomb limit (LAMMPS ``gran/hooke/history``)."""
-    s0 = hist[k, 0]
-    s1 = hist[k, 1]
-    s2 = hist[k, 2]
     if update:
         s0 += vtr1 * dt
         s1 += vtr2 * dt
@@ -141,17 +140,14 @@ def history_tangential(hist, k, vtr1, vtr2, vtr3, delx, dely, delz, rsqinv, fn, 
             fs1 = 0.0
             fs2 = 0.0
             fs3 = 0.0
-    hist[k, 0] = s0
-    hist[k, 1] = s1
-    hist[k, 2] = s2
-    return fs1, fs2, fs3
+    return fs1, fs2, fs3, s0, s1, s2
 
 
 @jit_inline
-def frictionless_tangential(hist, k, vtr1, vtr2, vtr3, delx, dely, delz, rsqinv, fn, kt, dt,
+def frictionless_tangential(s0, s1, s2, vtr1, vtr2, vtr3, delx, dely, delz, rsqinv, fn, kt, dt,
                             update):
-    """No tangential force (mu = 0 or smooth spheres)."""
-    return 0.0, 0.0, 0.0
+    """No tangential force (mu = 0 or smooth spheres); the history stays as it is."""
+    return 0.0, 0.0, 0.0, s0, s1, s2
 
 
 # -- cohesion pieces --------------------------------------------------------------------

@@ -88,6 +88,8 @@ class DEMModel:
         self.kn_t, self.kt_t, self.zeta_t, self.mu_t, self.eps_t = (t[k] for k in ("kn", "kt", "zeta", "mu", "eps"))
         self.defined = t["defined"]
         self.gamma_t = self._uniform_damping()
+        mat = self.material
+        self._uniform_material = int(mat[0]) if (self.gamma_t.any() and np.all(mat == mat[0])) else -1
         self.normal = normal_law(interactions.normal_law)
         self.tangential = tangential_law(interactions.tangential_law)
         self.cohesion = cohesion_law(interactions.cohesion_law)
@@ -316,7 +318,8 @@ class DEMModel:
         forces.pair_forces[self._par](self._normal_arg, self._tangential_arg, self._cohesion_arg, self.P, self.start,
                                       self.nbr, self.code, self.shifts, self.hist, self.kn_t, self.kt_t, self.zeta_t,
                                       self.mu_t, self.eps_t, self.sigma, self.rcoh, self.dt, update, self.bounds,
-                                      self.blocks, self.fbuf, self.tbuf, self.worst, self.gamma_t)
+                                      self.blocks, self.fbuf, self.tbuf, self.worst, self.gamma_t,
+                                      self._uniform_material)
         if self._ranked:
             wall_max = close_step_ranked[self._par](
                 self._normal_arg, self._tangential_arg, self.fbuf, self.tbuf, self.blocks, self.bounds, self.order,

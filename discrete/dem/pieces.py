@@ -97,7 +97,7 @@ def normal_force(law, overlap, rinv, rsqinv, vnnr, meff, kn, gamma_n):  # pragma
     raise NotImplementedError("call from a numba kernel")
 
 
-def tangential_force(law, hist, k, vtr1, vtr2, vtr3, delx, dely, delz, rsqinv, fn, kt, dt,
+def tangential_force(law, s0, s1, s2, vtr1, vtr2, vtr3, delx, dely, delz, rsqinv, fn, kt, dt,
                      update):  # pragma: no cover
     raise NotImplementedError("call from a numba kernel")
 
@@ -120,11 +120,11 @@ def _normal_force(law, overlap, rinv, rsqinv, vnnr, meff, kn, gamma_n):
 
 
 @overload(tangential_force, inline="always")
-def _tangential_force(law, hist, k, vtr1, vtr2, vtr3, delx, dely, delz, rsqinv, fn, kt, dt, update):
+def _tangential_force(law, s0, s1, s2, vtr1, vtr2, vtr3, delx, dely, delz, rsqinv, fn, kt, dt, update):
     func = _resolve(law, "tangential")
     if func is not None:
-        def impl(law, hist, k, vtr1, vtr2, vtr3, delx, dely, delz, rsqinv, fn, kt, dt, update):
-            return func(hist, k, vtr1, vtr2, vtr3, delx, dely, delz, rsqinv, fn, kt, dt, update)
+        def impl(law, s0, s1, s2, vtr1, vtr2, vtr3, delx, dely, delz, rsqinv, fn, kt, dt, update):
+            return func(s0, s1, s2, vtr1, vtr2, vtr3, delx, dely, delz, rsqinv, fn, kt, dt, update)
         return impl
 
 

@@ -106,8 +106,8 @@ def _plane_contacts(normal, tangential, ft, x0, x1, x2, v0, v1, v2, w0, w1, w2, 
                     update):
     """Add the plane-wall contacts of sphere row ``s`` to its force and torque
     ``ft = (f0, f1, f2, t0, t1, t2)``; returns them and the sphere's largest overlap / radius
-    against a wall (0 if none).  (No array view is made unless the sphere touches a wall:
-    a view per sphere costs two atomic reference-count updates.)"""
+    against a wall (0 if none).  (No array view is made: a view per sphere costs two atomic
+    reference-count updates.)"""
     f0, f1, f2, t0, t1_, t2_ = ft
     worst = 0.0
     for q in range(wpoint.shape[0]):
@@ -121,10 +121,13 @@ def _plane_contacts(normal, tangential, ft, x0, x1, x2, v0, v1, v2, w0, w1, w2, 
         delx, dely, delz, rsq, r = _plane_branch(d, wnormal, q)
         if (radi - d) / radi > worst:
             worst = (radi - d) / radi
-        fx, fy, fz, c1, c2, c3, fnm = contact_core(
-            normal, tangential, hist[s], q, delx, dely, delz, rsq, r, radi - r,
-            v0 - wvel[q, 0], v1 - wvel[q, 1], v2 - wvel[q, 2], radi * w0, radi * w1, radi * w2,
+        fx, fy, fz, c1, c2, c3, fnm, h0, h1, h2 = contact_core(
+            normal, tangential, hist[s, q, 0], hist[s, q, 1], hist[s, q, 2], delx, dely, delz, rsq, r,
+            radi - r, v0 - wvel[q, 0], v1 - wvel[q, 1], v2 - wvel[q, 2], radi * w0, radi * w1, radi * w2,
             massi, kn_t[mi, mw], kt_t[mi, mw], zeta_t[mi, mw], mu_t[mi, mw], dt, update, -1.0)
+        hist[s, q, 0] = h0
+        hist[s, q, 1] = h1
+        hist[s, q, 2] = h2
         f0 += fx
         f1 += fy
         f2 += fz
@@ -285,8 +288,9 @@ def wall_contact_list(normal, tangential, x, v, w, radius, mass, immobile, mater
             if d >= radi or defined[mi, mw] == 0:
                 continue
             delx, dely, delz, rsq, r = _plane_branch(d, wnormal, q)
-            fx, fy, fz, t1, t2, t3, fnm = contact_core(
-                normal, tangential, hist[i], q, delx, dely, delz, rsq, r, radi - r,
+            fx, fy, fz, t1, t2, t3, fnm, h0, h1, h2 = contact_core(
+                normal, tangential, hist[i, q, 0], hist[i, q, 1], hist[i, q, 2], delx, dely, delz, rsq, r,
+                radi - r,
                 v[i, 0] - wvel[q, 0], v[i, 1] - wvel[q, 1], v[i, 2] - wvel[q, 2],
                 radi * w[i, 0], radi * w[i, 1], radi * w[i, 2], mass[i], kn_t[mi, mw],
                 kt_t[mi, mw], zeta_t[mi, mw], mu_t[mi, mw], dt, 0, -1.0)
