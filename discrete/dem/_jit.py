@@ -48,5 +48,8 @@ def pjit(func) -> Dual:
     return Dual(func)
 
 
-def use_threads(n_spheres: int) -> bool:
-    return nb.get_num_threads() > 1 and n_spheres >= PARALLEL_MIN_SPHERES
+def use_threads(n_spheres: int, threads: int | None = None) -> bool:
+    """Whether a system of ``n_spheres`` runs the threaded kernels (``threads``: numba's
+    thread count when the caller has it; asking numba costs microseconds)."""
+    threads = nb.get_num_threads() if threads is None else threads
+    return threads > 1 and n_spheres >= PARALLEL_MIN_SPHERES

@@ -77,26 +77,72 @@ def spheres_first_half_packed(x, v, w, f, tq, mass, radius, kind, dt, x_build, r
 
 
 @jit_inline
-def ranked_kick_drift(P, s, f0, f1, f2, t0, t1, t2, dt, dtf, dtfrot, x_build):
-    """Half kick and drift of rank ``s`` of the packed records with force ``f`` and torque
-    ``t`` (the arithmetic of :func:`_kick_drift`); its squared displacement since the
-    build."""
+def ranked_kick_drift(P, Pn, s, f0, f1, f2, t0, t1, t2, dt, dtf, dtfrot, x_build, kick, drift):
+    """The closing half kick of rank ``s`` of the packed records with force ``f`` and torque
+    ``t`` (``kick``), then (``drift``) its state kept in ``Pn`` and the next step's half kick
+    and drift (the arithmetic of :func:`_kick_drift`, in registers: one division of each
+    kind, one store per column); returns the squared displacement since the build (0
+    without ``drift``)."""
     m = P[s, 7]
     r = P[s, 3]
     dtfm = dtf / m
-    P[s, 4] += dtfm * f0
-    P[s, 5] += dtfm * f1
-    P[s, 6] += dtfm * f2
-    P[s, 0] += dt * P[s, 4]
-    P[s, 1] += dt * P[s, 5]
-    P[s, 2] += dt * P[s, 6]
     dtirotate = dtfrot / (r * r * m)
-    P[s, 8] += dtirotate * t0
-    P[s, 9] += dtirotate * t1
-    P[s, 10] += dtirotate * t2
-    d0 = P[s, 0] - x_build[s, 0]
-    d1 = P[s, 1] - x_build[s, 1]
-    d2 = P[s, 2] - x_build[s, 2]
+    v0 = P[s, 4]
+    v1 = P[s, 5]
+    v2 = P[s, 6]
+    w0 = P[s, 8]
+    w1 = P[s, 9]
+    w2 = P[s, 10]
+    if kick:
+        v0 += dtfm * f0
+        v1 += dtfm * f1
+        v2 += dtfm * f2
+        w0 += dtirotate * t0
+        w1 += dtirotate * t1
+        w2 += dtirotate * t2
+    if not drift:
+        P[s, 4] = v0
+        P[s, 5] = v1
+        P[s, 6] = v2
+        P[s, 8] = w0
+        P[s, 9] = w1
+        P[s, 10] = w2
+        return 0.0
+    x0 = P[s, 0]
+    x1 = P[s, 1]
+    x2 = P[s, 2]
+    Pn[s, 0] = x0
+    Pn[s, 1] = x1
+    Pn[s, 2] = x2
+    Pn[s, 3] = r
+    Pn[s, 4] = v0
+    Pn[s, 5] = v1
+    Pn[s, 6] = v2
+    Pn[s, 7] = m
+    Pn[s, 8] = w0
+    Pn[s, 9] = w1
+    Pn[s, 10] = w2
+    v0 += dtfm * f0
+    v1 += dtfm * f1
+    v2 += dtfm * f2
+    x0 += dt * v0
+    x1 += dt * v1
+    x2 += dt * v2
+    w0 += dtirotate * t0
+    w1 += dtirotate * t1
+    w2 += dtirotate * t2
+    P[s, 0] = x0
+    P[s, 1] = x1
+    P[s, 2] = x2
+    P[s, 4] = v0
+    P[s, 5] = v1
+    P[s, 6] = v2
+    P[s, 8] = w0
+    P[s, 9] = w1
+    P[s, 10] = w2
+    d0 = x0 - x_build[s, 0]
+    d1 = x1 - x_build[s, 1]
+    d2 = x2 - x_build[s, 2]
     return d0 * d0 + d1 * d1 + d2 * d2
 
 
@@ -115,8 +161,9 @@ def ranked_first_half(P, f, tq, dt, x_build, bounds):
         for s in range(bounds[t], bounds[t + 1]):
             if int(P[s, 11]) & 1:
                 continue
-            d = max(d, ranked_kick_drift(P, s, f[s, 0], f[s, 1], f[s, 2], tq[s, 0], tq[s, 1],
-                                         tq[s, 2], dt, dtf, dtfrot, x_build))
+            d = max(d, ranked_kick_drift(P, P, s,  # (Pn = P: nothing else to keep)
+                                         f[s, 0], f[s, 1], f[s, 2], tq[s, 0], tq[s, 1],
+                                         tq[s, 2], dt, dtf, dtfrot, x_build, 0, 1))
         dmax[t] = d
     return dmax.max()
 

@@ -168,7 +168,8 @@ class DEMModel:
             self._gather()
         self._stale = True
         ahead_moved = float(self._moved.max()) if self._ahead else 0.0   # (before _buffers resizes it)
-        self._buffers()
+        threads = numba.get_num_threads()
+        self._buffers(threads)
         if self._ahead:        # the first half was done by the last step's closing pass
             moved = ahead_moved
         else:
@@ -178,7 +179,7 @@ class DEMModel:
         if moved > (0.5 * self.params.skin) ** 2:
             self._rebuild()
         # pair pass, then walls, gravity, the closing kick and the next step's first half
-        self._forces(update=1, kick=1, drift=1)
+        self._forces(update=1, kick=1, drift=1, threads=threads)
 
     def _public(self) -> None:
         """Bring the id-ordered arrays up to date (they are about to be handed out)."""
@@ -300,9 +301,10 @@ class DEMModel:
         if self._ranked:
             self._gather()
 
-    def _buffers(self):
-        self._par = use_threads(self.P.shape[0])
-        nt = numba.get_num_threads() if self._par else 1
+    def _buffers(self, threads: int | None = None):
+        threads = numba.get_num_threads() if threads is None else threads
+        self._par = use_threads(self.P.shape[0], threads)
+        nt = threads if self._par else 1
         if nt != self._threads:
             self._threads = nt
             n = self.P.shape[0]
@@ -313,8 +315,8 @@ class DEMModel:
             self.tbuf = np.zeros((nt, n, 3))
             self.worst = np.zeros((nt, 3))
 
-    def _forces(self, update: int, kick: int, drift: int = 0):
-        self._buffers()
+    def _forces(self, update: int, kick: int, drift: int = 0, threads: int | None = None):
+        self._buffers(threads)
         forces.pair_forces[self._par](self._normal_arg, self._tangential_arg, self._cohesion_arg, self.P, self.start,
                                       self.nbr, self.code, self.shifts, self.hist, self.kn_t, self.kt_t, self.zeta_t,
                                       self.mu_t, self.eps_t, self.sigma, self.rcoh, self.dt, update, self.bounds,

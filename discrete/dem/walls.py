@@ -114,9 +114,10 @@ def _plane_contacts(normal, tangential, ft, x0, x1, x2, v0, v1, v2, w0, w1, w2, 
         mw = wmat[q]
         d = _plane_distance(x0, x1, x2, wpoint, wnormal, q)
         if d >= radi or defined[mi, mw] == 0:
-            hist[s, q, 0] = 0.0
-            hist[s, q, 1] = 0.0
-            hist[s, q, 2] = 0.0
+            if hist[s, q, 0] != 0.0 or hist[s, q, 1] != 0.0 or hist[s, q, 2] != 0.0:  # just left
+                hist[s, q, 0] = 0.0
+                hist[s, q, 1] = 0.0
+                hist[s, q, 2] = 0.0
             continue
         delx, dely, delz, rsq, r = _plane_branch(d, wnormal, q)
         if (radi - d) / radi > worst:
@@ -244,21 +245,12 @@ def close_step_ranked(normal, tangential, fbuf, tbuf, blocks, bounds, order, fex
                 f0 += m * g0
                 f1 += m * g1
                 f2 += m * g2
-                if kick:
-                    dtfm = dtf / m
-                    P[s, 4] += dtfm * f0
-                    P[s, 5] += dtfm * f1
-                    P[s, 6] += dtfm * f2
-                    dtirotate = dtfrot / (radi * radi * m)
-                    P[s, 8] += dtirotate * t0
-                    P[s, 9] += dtirotate * t1
-                    P[s, 10] += dtirotate * t2
-            if drift:
+                if kick or drift:
+                    dmax = max(dmax, ranked_kick_drift(P, Pn, s, f0, f1, f2, t0, t1, t2, dt, dtf, dtfrot,
+                                                       x_build, kick, drift))
+            elif drift:
                 for a in range(11):
                     Pn[s, a] = P[s, a]
-                if code & 1 == 0:
-                    dmax = max(dmax, ranked_kick_drift(P, s, f0, f1, f2, t0, t1, t2, dt, dtf,
-                                                       dtfrot, x_build))
             worst[s] = ws
             f[s, 0] = f0
             f[s, 1] = f1
