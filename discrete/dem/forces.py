@@ -104,7 +104,8 @@ def pair_forces(normal, tangential, cohesion, P, start, nbr, code, shifts, hist,
     into batch rows (branch-free), :func:`_contacts` evaluates the contact law on the batch
     (a loop LLVM vectorises: the law's square roots and divisions run in SIMD lanes), and
     :func:`_scatter` adds the forces to the buffers in list order.  The arithmetic per
-    contact is the same as one pair at a time (bit for bit)."""
+    contact is the same as one pair at a time (bit for bit).  Returns the largest
+    ``worst[t, 0]``."""
     nt = bounds.shape[0] - 1
     nm = kn_t.shape[0]
     ptab = np.empty((6, nm * nm))
@@ -143,6 +144,7 @@ def pair_forces(normal, tangential, cohesion, P, start, nbr, code, shifts, hist,
         worst[t, 0] = wsum[0]
         worst[t, 1] = wsum[1]
         worst[t, 2] = wsum[2]
+    return worst[:, 0].max()
 
 
 @jit_inline

@@ -44,9 +44,30 @@ class _Synced:
         obj.__dict__[self.key] = value
 
 
+class _Load:
+    """An external load per sphere (id order).  Until it is first handed out or set, it is
+    all zeros and the closing pass skips it (a gather through the rank order for every
+    sphere); from then on it is always applied."""
+
+    def __set_name__(self, owner, name):
+        self.key = "_" + name
+
+    def __get__(self, obj, objtype=None):
+        if obj is None:
+            return self
+        obj._loads_used = True
+        return obj.__dict__[self.key]
+
+    def __set__(self, obj, value):
+        obj._loads_used = True
+        obj.__dict__[self.key] = value
+
+
 class DEMModel:
     """Spheres and clumps with registered contact laws, walls and periodic boundaries."""
 
+    external_force = _Load()
+    external_torque = _Load()
     x = _Synced()
     v = _Synced()
     w = _Synced()
@@ -76,8 +97,9 @@ class DEMModel:
         self.F = np.zeros((nb_, 3))
         self.T = np.zeros((nb_, 3))
         #: loads added to every sphere's force/torque each step (N, N m), e.g. hydrodynamic
-        self.external_force = np.zeros((n, 3))
-        self.external_torque = np.zeros((n, 3))
+        self._external_force = np.zeros((n, 3))
+        self._external_torque = np.zeros((n, 3))
+        self._loads_used = False
         self.members = np.flatnonzero(self.kind == 2).astype(np.int64)
         order = np.argsort(self.body[self.members], kind="stable")
         self.body_members = self.members[order]
@@ -127,6 +149,7 @@ class DEMModel:
         self.Pn = np.zeros_like(self.P)
         self._ahead = False
         self._moved = np.zeros(1)
+        self._ahead_moved = 0.0
         self._threads = -1
         self._par = use_threads(n)
         if len(self.X):
@@ -167,11 +190,10 @@ class DEMModel:
         if self._touched:
             self._gather()
         self._stale = True
-        ahead_moved = float(self._moved.max()) if self._ahead else 0.0   # (before _buffers resizes it)
         threads = numba.get_num_threads()
         self._buffers(threads)
         if self._ahead:        # the first half was done by the last step's closing pass
-            moved = ahead_moved
+            moved = self._ahead_moved
         else:
             moved = integrators.ranked_first_half[self._par](self.P, self.fr, self.tqr, self.params.dt, self.xbr,
                                                              self.bounds)
@@ -227,18 +249,22 @@ class DEMModel:
             self._place()
 
     def get_state(self) -> dict:
+        loads_used = self._loads_used
         state = {k: getattr(self, k) for k in _SPHERE_STATE + _BODY_STATE}
+        self._loads_used = loads_used  # (reading the loads to save them does not use them)
         state.update(hist=self.hist, wall_hist=self.wall_hist, start=self.start, nbr=self.nbr,
                      code=self.code, order=self.order, x_build=self.x_build, time=self.time,
                      iteration=self.iteration, rebuilds=self.rebuilds)
         return {k: (np.array(v) if isinstance(v, np.ndarray) else v) for k, v in state.items()}
 
     def set_state(self, state: dict) -> None:
+        loads_used = self._loads_used
         for k in _SPHERE_STATE + _BODY_STATE + ("x_build", "wall_hist"):
             a = np.asarray(state[k], dtype=float)
             if a.shape != getattr(self, k).shape:
                 raise ValueError(f"state[{k!r}] shape {a.shape} != model's {getattr(self, k).shape}")
             setattr(self, k, a.copy())
+        self._loads_used = loads_used or bool(self._external_force.any() or self._external_torque.any())
         self.start = np.asarray(state["start"], np.int64).copy()
         self.nbr = np.asarray(state["nbr"], np.int32).copy()
         self.code = np.asarray(state["code"], np.int8).copy()
@@ -317,15 +343,16 @@ class DEMModel:
 
     def _forces(self, update: int, kick: int, drift: int = 0, threads: int | None = None):
         self._buffers(threads)
-        forces.pair_forces[self._par](self._normal_arg, self._tangential_arg, self._cohesion_arg, self.P, self.start,
+        pair_max = forces.pair_forces[self._par](self._normal_arg, self._tangential_arg, self._cohesion_arg, self.P, self.start,
                                       self.nbr, self.code, self.shifts, self.hist, self.kn_t, self.kt_t, self.zeta_t,
                                       self.mu_t, self.eps_t, self.sigma, self.rcoh, self.dt, update, self.bounds,
                                       self.blocks, self.fbuf, self.tbuf, self.worst, self.gamma_t,
                                       self._uniform_material)
         if self._ranked:
-            wall_max = close_step_ranked[self._par](
+            wall_max, self._ahead_moved = close_step_ranked[self._par](
                 self._normal_arg, self._tangential_arg, self.fbuf, self.tbuf, self.blocks, self.bounds, self.order,
-                self.external_force, self.external_torque, self.P, self.wpoint, self.wnormal, self.wvel, self.wmat,
+                self._external_force, self._external_torque, int(self._loads_used), self.P, self.wpoint,
+                self.wnormal, self.wvel, self.wmat,
                 self.whr, self.kn_t, self.kt_t, self.zeta_t, self.mu_t, self.defined, self.dt, update, self.gravity,
                 kick, self.fr, self.tqr, self.wwr, drift, self.Pn, self.xbr, self._moved)
             self._stale = True
@@ -333,13 +360,13 @@ class DEMModel:
         else:
             wall_max = self._close_step_ids(update, kick)
         lim = self.params.max_overlap_fraction
-        if self.worst[:, 0].max() > lim or wall_max > lim:
+        if pair_max > lim or wall_max > lim:
             self._raise_overlap()
 
     def _close_step_ids(self, update: int, kick: int) -> float:
         return close_step[self._par](
-            self._normal_arg, self._tangential_arg, self.fbuf, self.tbuf, self.blocks, self.rank, self.external_force,
-            self.external_torque, self.x, self.v, self.w, self.radius, self.mass, self.kind, self.immobile,
+            self._normal_arg, self._tangential_arg, self.fbuf, self.tbuf, self.blocks, self.rank, self._external_force,
+            self._external_torque, self.x, self.v, self.w, self.radius, self.mass, self.kind, self.immobile,
             self.material, self.wpoint, self.wnormal, self.wvel, self.wmat, self.wall_hist, self.kn_t, self.kt_t,
             self.zeta_t, self.mu_t, self.defined, self.dt, update, self.gravity, kick, self.f, self.tq,
             self.wall_worst)

@@ -188,7 +188,7 @@ def close_step(normal, tangential, fbuf, tbuf, blocks, rank, fext, text, x, v, w
 
 
 @pjit
-def close_step_ranked(normal, tangential, fbuf, tbuf, blocks, bounds, order, fext, text, P,
+def close_step_ranked(normal, tangential, fbuf, tbuf, blocks, bounds, order, fext, text, loads, P,
                       wpoint, wnormal, wvel, wmat, hist, kn_t, kt_t, zeta_t, mu_t, defined, dt,
                       update, gravity, kick, f, tq, worst, drift, Pn, x_build, moved):
     """:func:`close_step` for runs without clumps, on the rank-ordered state: positions and
@@ -196,13 +196,15 @@ def close_step_ranked(normal, tangential, fbuf, tbuf, blocks, bounds, order, fex
     ``worst`` all indexed by rank; thread ``t`` takes the ranks of its pair-pass chunk
     ``bounds[t]:bounds[t+1]``, so each thread writes only rows it owns.  The external loads
     (sphere-id order) are gathered first in a loop of their own; the sums then run in
-    registers.  The same arithmetic, in the same order, as :func:`close_step`.
+    registers.  The same arithmetic, in the same order, as :func:`close_step`.  ``loads = 0``
+    says the external loads are all zero (never handed out): they are then not gathered.
 
     With ``drift`` the pass goes on with the first half of the next step for each sphere
     (its half kick and drift, :func:`discrete.dem.integrators.ranked_kick_drift`, which
     needs only the sphere's own new force): the step-end positions and velocities are kept
     in ``Pn`` (same columns as ``P``), ``P`` moves on, and ``moved[t]`` receives the largest
-    squared displacement since the build of thread ``t``'s spheres.  One pass and one
+    squared displacement since the build of thread ``t``'s spheres.  Returns the largest
+    wall overlap / radius and the largest ``moved``.  One pass and one
     parallel region per step fewer; the arithmetic is unchanged."""
     dtf = 0.5 * dt
     dtfrot = dtf / SPHERE_INERTIA
@@ -215,7 +217,7 @@ def close_step_ranked(normal, tangential, fbuf, tbuf, blocks, bounds, order, fex
     for t in nb.prange(nt):
         lo = bounds[t]
         hi = bounds[t + 1]
-        for s in range(lo, hi):
+        for s in range(lo, hi if loads else lo):
             i = order[s]
             for a in range(3):
                 f[s, a] = fext[i, a]
@@ -224,12 +226,13 @@ def close_step_ranked(normal, tangential, fbuf, tbuf, blocks, bounds, order, fex
         dmax = 0.0
         for s in range(lo, hi):
             f0, f1, f2, t0, t1, t2 = _buffer_sums(fbuf, tbuf, blocks, s)
-            f0 += f[s, 0]
-            f1 += f[s, 1]
-            f2 += f[s, 2]
-            t0 += tq[s, 0]
-            t1 += tq[s, 1]
-            t2 += tq[s, 2]
+            if loads:
+                f0 += f[s, 0]
+                f1 += f[s, 1]
+                f2 += f[s, 2]
+                t0 += tq[s, 0]
+                t1 += tq[s, 1]
+                t2 += tq[s, 2]
             code = int(P[s, 11])
             ws = 0.0
             if code & 1 == 0:
@@ -260,7 +263,7 @@ def close_step_ranked(normal, tangential, fbuf, tbuf, blocks, bounds, order, fex
             tq[s, 2] = t2
         wmaxs[t] = wmax
         moved[t] = dmax
-    return wmaxs.max()
+    return wmaxs.max(), moved.max()
 
 
 @jit
