@@ -10,7 +10,7 @@ import math
 import numba
 import numpy as np
 
-from . import forces, integrators, neighbours
+from . import forces, integrators, neighbours, pairs
 from ._jit import use_threads
 from .clumps import quat_matrix
 from .contacts import cohesion_law, kernel_arg, normal_law, tangential_law
@@ -343,7 +343,7 @@ class DEMModel:
 
     def _forces(self, update: int, kick: int, drift: int = 0, threads: int | None = None):
         self._buffers(threads)
-        pair_max = forces.pair_forces[self._par](self._normal_arg, self._tangential_arg, self._cohesion_arg, self.P, self.start,
+        pair_max = pairs.pair_forces[self._par](self._normal_arg, self._tangential_arg, self._cohesion_arg, self.P, self.start,
                                       self.nbr, self.code, self.shifts, self.hist, self.kn_t, self.kt_t, self.zeta_t,
                                       self.mu_t, self.eps_t, self.sigma, self.rcoh, self.dt, update, self.bounds,
                                       self.blocks, self.fbuf, self.tbuf, self.worst, self.gamma_t,

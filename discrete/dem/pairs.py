@@ -1,0 +1,301 @@
+"""The pair pass: one pass over the half Verlet list (Newton's third law), per-thread buffers,
+the contact law evaluated on batches of contacts.
+
+Threads take contiguous ranges of ranks with about equal pair counts
+(:func:`discrete.dem.neighbours.chunk_bounds`) and accumulate into their own force/torque
+buffer (no atomics, no races); the buffers are summed (and cleared) in a fixed order, so a
+run is deterministic for a given thread count.
+
+Why batches: one pair at a time, the contact law's three square roots and four divisions
+sit on a dependency chain behind a branch that is taken for about half the list entries
+(touching or not) and mispredicted as often; the core waits.  In batches, a branch-free
+gather packs the acting pairs, the law runs over the batch in SIMD lanes (LLVM vectorises
+the loop: it reads and writes only the batch rows), and a scatter adds the results in list
+order.  Same operations per contact, so the forces are the same bit for bit as the
+pair-at-a-time kernel (and as LAMMPS ``gran/hooke/history`` for a single contact).
+"""
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from ._jit import jit, jit_inline, pjit
+from .forces import contact_core, pair_meff
+from .neighbours import BLOCK_SHIFT
+from .pieces import cohesion_active, cohesion_force
+
+#: pairs per batch of the pair pass.  The batch rows are this many doubles apart: not a
+#: multiple of 512 (4 KiB), since rows 4 KiB apart alias in the CPU's store-to-load check
+#: (at 512 the gather phase ran 30 % slower)
+BATCH = 520
+#: rows of the batch input ``A`` and output ``out`` arrays (see :func:`_gather`, :func:`_contacts`)
+A_ROWS = 21
+OUT_ROWS = 10
+
+
+@pjit
+def pair_forces(normal, tangential, cohesion, P, start, nbr, code, shifts, hist, kn_t, kt_t, zeta_t, mu_t,
+                eps_t, sigma, rcoh, dt, update, bounds, blocks, fbuf, tbuf, worst, gamma_t, uniform):
+    """The pair forces of ranks ``bounds[t]:bounds[t+1]`` into the buffers ``fbuf[t]`` /
+    ``tbuf[t]`` (rank order; each thread first clears the blocks of rows it writes,
+    ``blocks[t]``, :func:`discrete.dem.neighbours.chunk_blocks`; the others are never read);
+    ``worst[t] = (ratio, s, p)`` is the largest overlap over the smaller radius seen by
+    thread ``t`` (ranks ``s < p``).  ``gamma_t`` holds the damping rate per material pair
+    when every sphere has the same mass and none is immobile (zeros otherwise);
+    ``uniform >= 0`` says that, in addition, every sphere is of material ``uniform`` (every
+    contact then has the same constants and effective mass, set once per call).
+
+    Each thread walks its pairs in batches of up to :data:`BATCH` list entries, ending at a
+    row boundary unless one row is longer: :func:`_gather` copies the acting pairs' inputs
+    into batch rows (branch-free), :func:`_contacts` evaluates the contact law on the batch
+    (a loop LLVM vectorises: the law's square roots and divisions run in SIMD lanes), and
+    :func:`_scatter` adds the forces to the buffers in list order.  The arithmetic per
+    contact is the same as one pair at a time (bit for bit).  Returns the largest
+    ``worst[t, 0]``."""
+    nt = bounds.shape[0] - 1
+    nm = kn_t.shape[0]
+    ptab = np.empty((6, nm * nm))
+    ptab[0] = kn_t.ravel()
+    ptab[1] = kt_t.ravel()
+    ptab[2] = zeta_t.ravel()
+    ptab[3] = mu_t.ravel()
+    ptab[4] = gamma_t.ravel()
+    ptab[5] = eps_t.ravel()
+    for t in nb.prange(nt):
+        _clear_blocks(fbuf[t], tbuf[t], blocks[t])
+        A2 = np.empty((A_ROWS, BATCH))
+        A = A2.ravel()
+        out = np.empty(OUT_ROWS * BATCH)
+        kk = np.empty(BATCH, np.int64)
+        ii = np.empty(BATCH, np.int64)
+        mp = np.empty(BATCH, np.int64)
+        if uniform >= 0 and P.shape[0] > 0:
+            _fill_constants(A2, ptab, uniform * nm + uniform, P[0, 7] * P[0, 7] / (P[0, 7] + P[0, 7]))
+        wsum = np.array([0.0, -1.0, -1.0])
+        i = bounds[t]
+        iend = bounds[t + 1]
+        ka = start[i]
+        kend = start[iend]
+        while ka < kend:
+            ib = i
+            while ib < iend and start[ib + 1] - ka <= BATCH:
+                ib += 1
+            kb = start[ib] if ib > i else ka + BATCH  # a row longer than a batch is split
+            n = _gather(cohesion, P, start, nbr, code, shifts, hist, rcoh, nm, uniform, i, ka, kb, A2, kk, ii, mp)
+            _contacts(normal, tangential, cohesion, n, A, mp, ptab.ravel(), uniform, sigma, rcoh, dt, update, out)
+            _scatter(P, nbr, hist, n, kk, ii, out, fbuf[t], tbuf[t], wsum)
+            ka = kb
+            while i < iend and start[i + 1] <= ka:
+                i += 1
+        worst[t, 0] = wsum[0]
+        worst[t, 1] = wsum[1]
+        worst[t, 2] = wsum[2]
+    return worst[:, 0].max()
+
+
+@jit_inline
+def _fill_constants(A, ptab, q, meff):
+    """Every batch slot's effective mass and material-pair constants (rows 11, 15-20) when
+    they are the same for every contact."""
+    for m in range(BATCH):
+        A[11, m] = meff
+        for c in range(6):
+            A[15 + c, m] = ptab[c, q]
+        if A[19, m] <= 0.0:
+            A[19, m] = 2.0 * A[17, m] * math.sqrt(A[15, m] / meff)
+
+
+@jit_inline
+def _clear_blocks(fb, tb, blocks):
+    n = fb.shape[0]
+    for b in range(blocks.shape[0]):
+        if blocks[b]:
+            for s in range(b << BLOCK_SHIFT, min((b + 1) << BLOCK_SHIFT, n)):
+                for a in range(3):
+                    fb[s, a] = 0.0
+                    tb[s, a] = 0.0
+
+
+@jit_inline
+def _gather(cohesion, P, start, nbr, code, shifts, hist, rcoh, nm, uniform, i, ka, kb, A, kk, ii, mp):
+    """The acting pairs (touching, or within the cohesion reach) among list entries
+    ``ka:kb`` (rows from ``i`` on), packed into the batch: ``A`` rows ``del`` (3), ``rsq``,
+    ``radsum``, ``vr`` (3), ``ws`` (3), ``meff``, history (3); their list entries ``kk``, rows
+    ``ii`` and material pairs ``mp``.  Every entry is written and the count advanced by the
+    test (no branch to mispredict); every history is cleared (:func:`_scatter` stores the
+    acting ones back).  Returns the count."""
+    rcsq = rcoh * rcoh
+    coh = cohesion_active(cohesion)
+    n = 0
+    row = i
+    while row < P.shape[0] and start[row] < kb:
+        xi0 = P[row, 0]
+        xi1 = P[row, 1]
+        xi2 = P[row, 2]
+        radi = P[row, 3]
+        ci = int(P[row, 11])
+        for k in range(max(start[row], ka), min(start[row + 1], kb)):
+            j = nbr[k]
+            c = code[k]
+            delx = xi0 - P[j, 0] + shifts[c, 0]
+            dely = xi1 - P[j, 1] + shifts[c, 1]
+            delz = xi2 - P[j, 2] + shifts[c, 2]
+            rsq = delx * delx + dely * dely + delz * delz
+            radj = P[j, 3]
+            radsum = radi + radj
+            cj = int(P[j, 11])
+            A[0, n] = delx
+            A[1, n] = dely
+            A[2, n] = delz
+            A[3, n] = rsq
+            A[4, n] = radsum
+            A[5, n] = P[row, 4] - P[j, 4]
+            A[6, n] = P[row, 5] - P[j, 5]
+            A[7, n] = P[row, 6] - P[j, 6]
+            A[8, n] = radi * P[row, 8] + radj * P[j, 8]
+            A[9, n] = radi * P[row, 9] + radj * P[j, 9]
+            A[10, n] = radi * P[row, 10] + radj * P[j, 10]
+            if uniform < 0:
+                A[11, n] = pair_meff(P[row, 7], P[j, 7], ci & 1, cj & 1)
+                mp[n] = (ci >> 1) * nm + (cj >> 1)
+            A[12, n] = hist[k, 0]
+            A[13, n] = hist[k, 1]
+            A[14, n] = hist[k, 2]
+            hist[k, 0] = 0.0
+            hist[k, 1] = 0.0
+            hist[k, 2] = 0.0
+            kk[n] = k
+            ii[n] = row
+            acting = rsq < radsum * radsum
+            if coh:
+                acting = acting or rsq < rcsq
+            n += 1 if acting else 0
+        row += 1
+    return n
+
+
+@jit
+def _contacts(normal, tangential, cohesion, n, A, mp, ptab, uniform, sigma, rcoh, dt, update, out):
+    """The contact law on a batch (:func:`_gather`'s rows): ``out`` rows force (3), ``tor``
+    (3), overlap and new history (3).  A function of its own: its array arguments are
+    known not to alias, which the loop vectoriser needs."""
+    coh = cohesion_active(cohesion)
+    rcsq = rcoh * rcoh
+    nq = ptab.shape[0] // 6
+    for m in range(n if uniform < 0 else 0):  # each contact's constants: a gather, kept apart
+        q = mp[m]
+        for c in range(6):
+            A[(15 + c) * BATCH + m] = ptab[c * nq + q]
+        if A[19 * BATCH + m] <= 0.0:  # damping rate not known per material pair (unequal masses)
+            A[19 * BATCH + m] = 2.0 * A[17 * BATCH + m] * math.sqrt(A[15 * BATCH + m] / A[11 * BATCH + m])
+    for m in range(n):
+        delx = A[m]
+        dely = A[BATCH + m]
+        delz = A[2 * BATCH + m]
+        rsq = A[3 * BATCH + m]
+        radsum = A[4 * BATCH + m]
+        r = math.sqrt(rsq)
+        overlap = radsum - r
+        fx, fy, fz, t1, t2, t3, fnm, s0, s1, s2 = contact_core(
+            normal, tangential, A[12 * BATCH + m], A[13 * BATCH + m], A[14 * BATCH + m], delx, dely, delz,
+            rsq, r, overlap, A[5 * BATCH + m], A[6 * BATCH + m], A[7 * BATCH + m], A[8 * BATCH + m],
+            A[9 * BATCH + m], A[10 * BATCH + m], A[11 * BATCH + m], A[15 * BATCH + m], A[16 * BATCH + m],
+            A[17 * BATCH + m], A[18 * BATCH + m], dt, update, A[19 * BATCH + m])
+        if coh:
+            if rsq >= radsum * radsum:  # a cohesive pair apart: no contact force, no history
+                fx = 0.0
+                fy = 0.0
+                fz = 0.0
+                t1 = 0.0
+                t2 = 0.0
+                t3 = 0.0
+                s0 = 0.0
+                s1 = 0.0
+                s2 = 0.0
+            eps = A[20 * BATCH + m]
+            if rsq < rcsq and eps > 0.0:
+                fc = cohesion_force(cohesion, r, eps, sigma, rcoh) / r
+                fx += delx * fc
+                fy += dely * fc
+                fz += delz * fc
+        out[m] = fx
+        out[BATCH + m] = fy
+        out[2 * BATCH + m] = fz
+        out[3 * BATCH + m] = t1
+        out[4 * BATCH + m] = t2
+        out[5 * BATCH + m] = t3
+        out[6 * BATCH + m] = overlap
+        out[7 * BATCH + m] = s0
+        out[8 * BATCH + m] = s1
+        out[9 * BATCH + m] = s2
+
+
+@jit_inline
+def _scatter(P, nbr, hist, n, kk, ii, out, fb, tb, worst):
+    """The batch's forces and torques into the buffers and its histories back, in list order;
+    ``worst = (ratio, s, p)`` is updated with the batch's largest overlap / smaller radius."""
+    icur = -1
+    radi = 0.0
+    fxi = 0.0
+    fyi = 0.0
+    fzi = 0.0
+    txi = 0.0
+    tyi = 0.0
+    tzi = 0.0
+    for m in range(n):
+        i = ii[m]
+        if i != icur:
+            if icur >= 0:
+                _add_row(fb, tb, icur, fxi, fyi, fzi, txi, tyi, tzi)
+            icur = i
+            radi = P[i, 3]
+            fxi = 0.0
+            fyi = 0.0
+            fzi = 0.0
+            txi = 0.0
+            tyi = 0.0
+            tzi = 0.0
+        k = kk[m]
+        j = nbr[k]
+        radj = P[j, 3]
+        hist[k, 0] = out[7 * BATCH + m]
+        hist[k, 1] = out[8 * BATCH + m]
+        hist[k, 2] = out[9 * BATCH + m]
+        overlap = out[6 * BATCH + m]
+        rmin = min(radi, radj)
+        if overlap > worst[0] * rmin:
+            worst[0] = overlap / rmin
+            worst[1] = i
+            worst[2] = j
+        fx = out[m]
+        fy = out[BATCH + m]
+        fz = out[2 * BATCH + m]
+        t1 = out[3 * BATCH + m]
+        t2 = out[4 * BATCH + m]
+        t3 = out[5 * BATCH + m]
+        txi -= radi * t1
+        tyi -= radi * t2
+        tzi -= radi * t3
+        tb[j, 0] -= radj * t1
+        tb[j, 1] -= radj * t2
+        tb[j, 2] -= radj * t3
+        fxi += fx
+        fyi += fy
+        fzi += fz
+        fb[j, 0] -= fx
+        fb[j, 1] -= fy
+        fb[j, 2] -= fz
+    if icur >= 0:
+        _add_row(fb, tb, icur, fxi, fyi, fzi, txi, tyi, tzi)
+
+
+@jit_inline
+def _add_row(fb, tb, i, fx, fy, fz, tx, ty, tz):
+    fb[i, 0] += fx
+    fb[i, 1] += fy
+    fb[i, 2] += fz
+    tb[i, 0] += tx
+    tb[i, 1] += ty
+    tb[i, 2] += tz
