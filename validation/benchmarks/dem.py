@@ -5,7 +5,8 @@ periodic, flat frictional floor) and on that bed tiled seven times across (20188
 grainflow with 1 and 2 numba threads, LAMMPS ``gran/hooke/history`` serial (1 rank, 1 thread)
 and on 2 MPI ranks, with the same contact law, skin (0.1 d), time step (5 us), start state
 and number of steps.  Each figure is the median of several repeats, run interleaved (the
-machine is shared).  grainflow's first-call compile time is kept out and reported apart.
+machine is shared); the ratios are printed for the medians and for the best runs (the ones
+least disturbed by other jobs).  grainflow's first-call compile time is kept out and reported apart.
 The last line is the headline: grainflow (1 thread) / LAMMPS serial on the 2884-grain bed.
 """
 from __future__ import annotations
@@ -116,6 +117,9 @@ def main(argv=None):
         g1, g2, l1, l2 = (res[c][0] for c in cols)
         print(f"{name}: grainflow 1t / LAMMPS serial = {g1 / l1:.2f}; grainflow 2t / 1t = {g2 / g1:.2f}; "
               f"grainflow 2t / LAMMPS 2 ranks = {g2 / l2:.2f}")
+        b1, b2, m1, m2 = (res[c][2] for c in cols)  # best runs: the least disturbed by other jobs
+        print(f"{name}, best runs: grainflow 1t / LAMMPS serial = {b1 / m1:.2f}; grainflow 2t / 1t = "
+              f"{b2 / b1:.2f}; grainflow 2t / LAMMPS 2 ranks = {b2 / m2:.2f}")
     res = results["settled bed"][1]
     print(f"headline: grainflow (1 thread) / LAMMPS serial, 2884-grain settled bed = "
           f"{res[cols[0]][0] / res[cols[2]][0]:.2f}")
