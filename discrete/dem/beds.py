@@ -35,6 +35,21 @@ def rain_positions(radii, box_lo, box_hi, z_start, *, rng, gap=0.1) -> np.ndarra
     return pos[rng.permutation(n)]
 
 
+def floor_layer(rng, lx, ly, d, tries=20000) -> np.ndarray:
+    """Centres (``z = 0``) of a rough floor: grains of diameter ``d`` placed by random
+    sequential addition on the periodic ``lx x ly`` floor, no two closer than ``d`` (jams
+    near an area fraction of 0.55); add them as fixed spheres."""
+    if not (lx > 0 and ly > 0 and d > 0):
+        raise ValueError(f"floor_layer: lx = {lx!r}, ly = {ly!r}, d = {d!r}: must be > 0")
+    pts = np.empty((0, 2))
+    box = np.array([lx, ly], float)
+    for q in rng.uniform((0, 0), box, size=(int(tries), 2)):
+        dx = (pts - q + box / 2) % box - box / 2
+        if not len(pts) or np.min((dx ** 2).sum(1)) >= d * d:
+            pts = np.vstack([pts, q])
+    return np.column_stack([pts, np.zeros(len(pts))])
+
+
 def settle(model, *, tolerance=1e-7, check_every=200, min_time=0.0, max_time=10.0, progress=False) -> Simulation:
     """Run until ``KE / (N m g d) < tolerance`` (N mobile grains, m and d their means, g = |g|),
     after ``min_time``; stops at ``max_time`` (then ``sim.stop_reason == 'stop_time'``)."""

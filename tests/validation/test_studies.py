@@ -1,23 +1,9 @@
-"""The bed-layering study's pieces: the rough floor and the layering measure."""
+"""The bed-layering study's measure."""
 import numpy as np
 
-from validation.studies.bed_layering import layering, rough_floor
+from validation.studies.bed_layering import layering
 
 D = 5e-3
-
-
-def test_rough_floor_grains_never_closer_than_a_diameter_across_the_periodic_edges():
-    lx, ly = 8 * D, 4 * D
-    x = rough_floor(np.random.default_rng(0), lx, ly, D)
-    box = np.array([lx, ly])
-    dx = x[:, None, :2] - x[None, :, :2]
-    dx = (dx + box / 2) % box - box / 2
-    dist = np.sqrt((dx ** 2).sum(-1)) + np.eye(len(x)) * 1e9
-    assert dist.min() >= D * (1 - 1e-12)
-    assert np.all(x[:, 2] == 0.0)
-    # random sequential addition of disks jams near an area fraction of 0.547
-    cover = len(x) * np.pi * D ** 2 / 4 / (lx * ly)
-    assert 0.45 < cover < 0.56
 
 
 def test_layering_measure_sees_a_stacked_lattice_and_not_a_uniform_slab():

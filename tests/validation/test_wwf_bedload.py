@@ -167,3 +167,28 @@ def test_initial_perturbation_has_the_requested_rms_and_no_mean():
     assert du[..., above].std() == pytest.approx(0.05, rel=0.03)
     assert np.all(du[..., z_rel <= 0] == 0.0)              # nothing inside the bed
     assert not initial_perturbation((3, 4, 4, 40), z_rel, d, 0.0, seed=6).any()
+
+
+def test_rough_floor_bed_rests_on_fixed_grains_and_resumes(tmp_path):
+    with pytest.raises(ValueError, match="floor = 'bumpy': must be one of"):
+        W.parameters("tiny", floor="bumpy")
+    bed = W.pour_bed(W.parameters("tiny", floor="rough"))
+    f = bed["floor_x"]
+    cover = len(f) * math.pi / 4 / (8 * 4)           # random sequential addition jams near 0.55
+    assert 0.45 < cover < 0.56 and np.all(f[:, 2] == 0.0)
+    assert bed["x"][:, 2].min() > 0.0                  # the poured grains lie on the floor grains
+    with pytest.raises(ValueError, match="floor = 'flat' but the bed brings"):
+        W.build("tiny", bed=bed)
+    kw = dict(bed=bed, t_end=0.001, sample_every=10, floor="rough")
+    straight = W.run("tiny", **kw)
+    ck = tmp_path / "rough.ckpt"
+    W.run("tiny", checkpoint=ck, stop_iteration=35, **kw)
+    resumed = W.run("tiny", resume=ck, **kw)
+    assert np.array_equal(resumed["q_star"].values, straight["q_star"].values)
+    assert np.array_equal(resumed["phi"].values, straight["phi"].values, equal_nan=True)
+    # the fixed grains are part of the bed's packing: phi is nonzero just above their centres
+    z, phi = straight["z"].values, straight["phi"].values
+    shift = straight.attrs["bed_shift"]
+    near = (z > shift) & (z < shift + 0.4 * D)
+    assert near.any() and np.nanmin(phi[near]) > 0.2
+    assert straight.attrs["floor"] == "rough"

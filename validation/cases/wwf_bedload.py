@@ -8,8 +8,12 @@ Set-up (bed-aligned frame: ``x`` downstream, ``y`` span, ``z`` bed-normal up)
   a bed about 13 d deep, the spec's "about 10 d" is approximate), poured by the DEM alone
   onto a **flat frictional plane** (DEM ``PlaneWall``, grain-wall contact = grain-grain
   contact, ``mu_p`` of the group): the bed is 10+ grains deep, the floor never sees the
-  transport layer, so floor roughness (a fixed-grain layer) would only add cost.  The
-  fluid floor is a no-slip (half-way bounce-back) wall at ``z = 0``.
+  transport layer.  The fluid floor is a no-slip (half-way bounce-back) wall at ``z = 0``.
+  ``floor = "rough"`` (an override) pours it instead onto a layer of fixed grains
+  (``discrete.dem.beds.floor_layer``, centres on the floor, the plane half a diameter
+  below them): the flat floor layers the small compact bed up to its surface
+  (``validation.studies.bed_layering``; a rough floor halves that).  The fixed grains are
+  mapped onto the lattice as resting solids and stay in the homogenised profiles.
 * Pour: dry, from a loose lattice (``discrete.dem.beds.rain_positions``), under the
   **buoyant** bed-normal gravity ``(1 - rho_f/rho_s) g cos(theta)`` (no drag): the settled
   bed then holds the contact overlaps of its submerged weight, which is what the coupled
@@ -83,7 +87,7 @@ from discrete.coupling import CoupledModel, CouplingParameters
 from discrete.coupling.sampled_run import SampledRun
 from discrete.dem import (ContactPair, DEMModel, DEMParameters, Interactions, Material,
                           Particles, PlaneWall)
-from discrete.dem.beds import rain_positions, settle
+from discrete.dem.beds import floor_layer, rain_positions, settle
 from discrete.homogenise import Bins, HomogenisationParameters, ProfileAccumulator
 from discrete.homogenise.surface import bed_surface
 from discrete.lbm import LBMModel, LBMParameters, Wall
@@ -122,6 +126,9 @@ PRESETS = {
 #: fluid-solver options (overridable): collision, TRT magic parameter, Smagorinsky constant
 FLUID_OPTIONS = dict(collision="bgk", magic=3.0 / 16.0, smagorinsky=C_SMAGORINSKY,
                      perturbation=0.0)
+#: bed options (overridable): the DEM floor under the poured bed
+BED_OPTIONS = dict(floor="flat")
+FLOORS = ("flat", "rough")
 DEFAULT_TAU_STAR = 0.1
 TAU_STAR_RANGE = (0.01, 2.0)
 #: comparison layers, in grain diameters relative to the bed surface
@@ -139,7 +146,7 @@ def parameters(preset="tiny", group="base", tau_star=DEFAULT_TAU_STAR, **overrid
     parameter, its value and the allowed range)."""
     _check_choice("preset", preset, PRESETS)
     _check_choice("group", group, GROUPS)
-    p = {**PRESETS[preset], **GROUPS[group], **FLUID_OPTIONS}
+    p = {**PRESETS[preset], **GROUPS[group], **FLUID_OPTIONS, **BED_OPTIONS}
     unknown = set(overrides) - set(p)
     if unknown:
         raise ValueError(f"overrides {sorted(unknown)!r}: not parameters of the case "
@@ -161,6 +168,7 @@ def parameters(preset="tiny", group="base", tau_star=DEFAULT_TAU_STAR, **overrid
     if p["sample_every"] is not None and (int(p["sample_every"]) != p["sample_every"]
                                           or p["sample_every"] < 1):
         raise ValueError(f"sample_every = {p['sample_every']!r}: must be None or an integer >= 1")
+    _check_choice("floor", p["floor"], FLOORS)
     p.update(preset=preset, group=group, tau_star=float(tau_star))
     return p
 
@@ -218,28 +226,36 @@ def _gravity(slope):
 
 
 def pour_bed(p, *, progress=False) -> dict:
-    """Pour and settle the bed with the DEM alone (floor at z = 0); returns positions,
-    radius, the pour's simulated and wall time and its stop reason."""
+    """Pour and settle the bed with the DEM alone (floor at z = 0: the plane, or the centres
+    of the fixed floor grains); returns positions, radius, the floor grains' centres (none on
+    a flat floor), the pour's simulated and wall time and its stop reason."""
     d = p["diameter"]
     lx, ly = p["lx"] * d, p["ly"] * d
     r = np.full(int(p["n_grains"]), d / 2)
     rng = np.random.default_rng(p["seed"])
-    x0 = rain_positions(r, (0, 0, 0), (lx, ly, 1e3), 0.6 * d, rng=rng, gap=0.15)
+    rough = p.get("floor", "flat") == "rough"
+    x0 = rain_positions(r, (0, 0, 0), (lx, ly, 1e3), (1.2 if rough else 0.6) * d, rng=rng, gap=0.15)
+    floor_x = floor_layer(rng, lx, ly, d) if rough else np.zeros((0, 3))
     _, th = _gravity(p["slope"])
     g_b = (1.0 - RHO_F / p["rho_s"]) * G * math.cos(th)
     dt = _contact_time(p) / 25.0
     part = Particles()
     part.add_spheres(x0, r, "grain", density=p["rho_s"])
+    if len(floor_x):
+        part.add_spheres(floor_x, d / 2, "grain", density=p["rho_s"], fixed=True)
     top = float(x0[:, 2].max()) + 2 * d
+    plane = -0.5 * d if rough else 0.0
     model = DEMModel(part, _interactions(p),
                      DEMParameters(dt=dt, box_lo=(0.0, 0.0, -d), box_hi=(lx, ly, top),
                                    periodic=(True, True, False), gravity=(0.0, 0.0, -g_b),
                                    skin=0.1 * d),
-                     walls=(PlaneWall(point=(0, 0, 0), normal=(0, 0, 1), material="floor"),))
+                     walls=(PlaneWall(point=(0, 0, plane), normal=(0, 0, 1), material="floor"),))
     wall = _time.perf_counter()
     sim = settle(model, tolerance=1e-7, check_every=200, min_time=0.05,
                  max_time=p["pour_time"], progress=progress)
-    return {"x": model.x.copy(), "radius": model.radius.copy(), "pour_time": model.time,
+    n = len(r)
+    return {"x": model.x[:n].copy(), "radius": model.radius[:n].copy(), "floor_x": floor_x,
+            "pour_time": model.time,
             "pour_wall_time": _time.perf_counter() - wall, "pour_stop": sim.stop_reason,
             "pour_dt": dt}
 
@@ -269,6 +285,9 @@ def build(preset="tiny", tau_star=DEFAULT_TAU_STAR, group="base", *, bed: dict |
         bed = pour_bed(p, progress=progress)
     x_poured = np.array(bed["x"], float)
     x = x_poured.copy()
+    floor_x = np.array(bed.get("floor_x", np.zeros((0, 3))), float).reshape(-1, 3)
+    if len(floor_x) and p["floor"] != "rough":
+        raise ValueError(f"floor = {p['floor']!r} but the bed brings {len(floor_x)} floor grains")
     radius = np.array(bed["radius"], float)
     z_b0 = settled_surface(x, radius, d, lx, ly)
     depth = water_depth(p["tau_star"], slope=S, diameter=d, rho_s=p["rho_s"])
@@ -288,6 +307,8 @@ def build(preset="tiny", tau_star=DEFAULT_TAU_STAR, group="base", *, bed: dict |
     shift = nz * dx - top
     x[:, 2] += shift
     z_b = z_b0 + shift
+    floor_shifted = floor_x + (0.0, 0.0, shift)
+    plane = shift - (0.5 * d if len(floor_x) else 0.0)
     g_dem, th = _gravity(S)
     u_star = math.sqrt(G * S * depth)
     u_ref = U_REF_OVER_U_STAR * u_star
@@ -297,11 +318,13 @@ def build(preset="tiny", tau_star=DEFAULT_TAU_STAR, group="base", *, bed: dict |
     dt = dt_f / n_sub
     part = Particles()
     part.add_spheres(x, radius, "grain", density=p["rho_s"])
+    if len(floor_x):
+        part.add_spheres(floor_shifted, d / 2, "grain", density=p["rho_s"], fixed=True)
     H = nz * dx
     dem = DEMModel(part, _interactions(p),
-                   DEMParameters(dt=dt, box_lo=(0.0, 0.0, shift - d), box_hi=(lx, ly, H + d),
+                   DEMParameters(dt=dt, box_lo=(0.0, 0.0, plane - d), box_hi=(lx, ly, H + d),
                                  periodic=(True, True, False), gravity=g_dem, skin=0.1 * d),
-                   walls=(PlaneWall(point=(0, 0, shift), normal=(0, 0, 1), material="floor"),
+                   walls=(PlaneWall(point=(0, 0, plane), normal=(0, 0, 1), material="floor"),
                           PlaneWall(point=(0, 0, H), normal=(0, 0, -1), material="lid")))
     lbm = LBMModel(LBMParameters(
         shape=(nx, ny, nz), dx=dx, dt=dt_f, rho=RHO_F, nu=ETA / RHO_F,
@@ -322,7 +345,7 @@ def build(preset="tiny", tau_star=DEFAULT_TAU_STAR, group="base", *, bed: dict |
     hp = HomogenisationParameters(diameter=d, grain_density=p["rho_s"], fluid_density=RHO_F,
                                   viscosity=ETA, length=lx, width=ly, gravity=G)
     acc = ProfileAccumulator(hp, bins=_bins(d, H))
-    setup = {"x": x_poured, "radius": radius, "bed_surface_settled": z_b, "shift": shift,
+    setup = {"x": x_poured, "radius": radius, "floor_x": floor_x, "bed_surface_settled": z_b, "shift": shift,
              "pour_time": bed.get("pour_time", np.nan),
              "pour_wall_time": bed.get("pour_wall_time", np.nan)}
     run_ = SampledRun(coupled, acc, setup, every)
@@ -349,6 +372,7 @@ def run(preset="tiny", tau_star=DEFAULT_TAU_STAR, group="base", checkpoint=None,
     if resume is not None:
         st = load_checkpoint(resume)
         bed = {"x": st["run_setup_x"], "radius": st["run_setup_radius"],
+               "floor_x": st.get("run_setup_floor_x", np.zeros((0, 3))),
                "pour_time": float(st["run_setup_pour_time"]),
                "pour_wall_time": float(st["run_setup_pour_wall_time"]), "pour_stop": "resumed"}
     model = build(preset, tau_star, group, bed=bed, progress=progress, **overrides)
@@ -398,7 +422,10 @@ def run(preset="tiny", tau_star=DEFAULT_TAU_STAR, group="base", checkpoint=None,
         "q_star_mean": float(np.mean(q[in_win])), "q_star_std_window": float(np.std(q[in_win])),
         "q_star_relative_std": float(np.std(q[in_win]) / abs(np.mean(q[in_win])))
         if np.mean(q[in_win]) != 0 else float("nan"),
-        "floor": "DEM frictional plane (grain-grain contact law) + LBM no-slip wall",
+        "floor": c["floor"],
+        "floor_model": ("fixed grain layer (random sequential addition, centres on the floor) over a "
+                        "DEM frictional plane half a diameter below; " if c["floor"] == "rough" else
+                        "DEM frictional plane (grain-grain contact law); ") + "LBM no-slip wall at z = 0",
         "top": "LBM free-slip wall; DEM frictionless lid at the same height",
         "initial_fluid": "log law u_*/kappa ln(1 + (z - z_b)/(d/30)) above the settled bed",
         "pour": "dry, buoyant bed-normal gravity, DEM alone",

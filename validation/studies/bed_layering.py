@@ -23,7 +23,7 @@ import argparse
 import numpy as np
 
 from discrete.dem import DEMModel, DEMParameters, Particles, PlaneWall
-from discrete.dem.beds import rain_positions, settle
+from discrete.dem.beds import floor_layer, rain_positions, settle
 from discrete.homogenise.bins import Bins
 from discrete.homogenise.grains import grain_overlaps
 from validation.cases import wwf_bedload as W
@@ -33,18 +33,6 @@ KINDS = ("flat", "rough", "poly")
 
 def _params():
     return {**W.PRESETS["compact"], **W.GROUPS["base"], **W.FLUID_OPTIONS}
-
-
-def rough_floor(rng, lx, ly, d, tries=20000) -> np.ndarray:
-    """Centres (z = 0) of fixed floor grains by random sequential addition on the periodic
-    ``lx x ly`` floor, no two closer than ``d``."""
-    pts = np.empty((0, 2))
-    box = np.array([lx, ly])
-    for q in rng.uniform((0, 0), box, size=(tries, 2)):
-        dx = (pts - q + box / 2) % box - box / 2
-        if not len(pts) or np.min((dx ** 2).sum(1)) >= d * d:
-            pts = np.vstack([pts, q])
-    return np.column_stack([pts, np.zeros(len(pts))])
 
 
 def pour(kind: str, seed: int):
@@ -67,7 +55,7 @@ def pour(kind: str, seed: int):
     part.add_spheres(x0, r, "grain", density=p["rho_s"])
     plane = 0.0
     if kind == "rough":
-        part.add_spheres(rough_floor(rng, lx, ly, d), d / 2, "grain", density=p["rho_s"], fixed=True)
+        part.add_spheres(floor_layer(rng, lx, ly, d), d / 2, "grain", density=p["rho_s"], fixed=True)
         plane = -0.5 * d
     g_b = (1.0 - W.RHO_F / p["rho_s"]) * W.G
     par = DEMParameters(dt=W._contact_time(p) / 25.0, box_lo=(0, 0, -d), box_hi=(lx, ly, float(x0[:, 2].max()) + 2 * d),
