@@ -33,6 +33,8 @@ COLLISIONS = ("bgk", "trt")
 #: ``aa``: one array updated in place (AA pattern, the default: half the memory and no
 #: write-allocate traffic); ``pull``: two arrays, fused pull stream-collide
 STREAMING = ("aa", "pull")
+#: pressure a sphere's hydrodynamic force is taken relative to (``discrete.lbm.spheres.link_loads``)
+PRESSURE_REFERENCES = ("absolute", "surrounding")
 #: padded domains with fewer nodes than this step on one thread
 SERIAL_BELOW = 32768
 
@@ -50,7 +52,12 @@ class LBMParameters:
     (one relaxation time) or ``trt`` (two, Ginzburg; the odd moments relax with
     ``tau_m = 1/2 + magic / (tau - 1/2)``); magic: the TRT parameter (3/16: half-way
     bounce-back walls and drag independent of the viscosity); streaming: ``aa`` (in place,
-    one array) or ``pull`` (two arrays); both give the same populations to round-off.
+    one array) or ``pull`` (two arrays); both give the same populations to round-off;
+    pressure_reference: ``absolute`` (the plain momentum exchange: the lattice's absolute
+    pressure acts on every link, so a sphere whose surface is partly covered by a contact
+    partner or a wall is pushed towards it, docs/coupling.md) or ``surrounding`` (each
+    sphere's force relative to its mean surrounding pressure; not yet the default: the
+    bouncing case has to be re-validated with it).
     """
 
     shape: tuple[int, int, int]
@@ -67,6 +74,7 @@ class LBMParameters:
     collision: str = "bgk"
     magic: float = 3.0 / 16.0
     streaming: str = "aa"
+    pressure_reference: str = "absolute"
 
     def __post_init__(self):
         shape = tuple(self.shape)
@@ -85,6 +93,9 @@ class LBMParameters:
             raise ValueError(f"mach_limit = {self.mach_limit!r}: must be in (0, 1]")
         if int(self.check_every) != self.check_every or self.check_every < 1:
             raise ValueError(f"check_every = {self.check_every!r}: must be an integer >= 1")
+        if self.pressure_reference not in PRESSURE_REFERENCES:
+            raise ValueError(f"pressure_reference = {self.pressure_reference!r}: must be one of "
+                             f"{PRESSURE_REFERENCES}")
         if self.collision not in COLLISIONS:
             raise ValueError(f"collision = {self.collision!r}: must be one of {COLLISIONS}")
         if self.streaming not in STREAMING:
@@ -221,13 +232,14 @@ class LBMModel:
             nt = nb.get_num_threads()
             if sp.bounds is None or sp.bounds.size != nt + 1:
                 sp.bounds = Lk.link_chunks(node, nt)
-                sp.buf = np.zeros((nt, sp.radii.size, 15))
+                sp.buf = np.zeros((nt, sp.radii.size, S.LINK_COLUMNS))
             S.apply_sphere_links(f, lay, self.array_shape, self.layer, self.periodic,
                                  self.owner, node, dirs, delta, sphere, sp.bounds, sp.centres,
                                  sp.velocity, sp.omega, sp.buf)
             total = sp.buf.sum(axis=0)
-            self.sphere_force_lattice = total[:, :6]
-            self.sphere_moment_lattice = total[:, 6:].reshape(-1, 3, 3)
+            self.sphere_force_lattice = (S.link_loads(total) if self.params.pressure_reference == "surrounding"
+                                         else total[:, :6].copy())
+            self.sphere_moment_lattice = total[:, 6:15].reshape(-1, 3, 3)
         w = self.walls
         if w.slip_node1.size:
             nu_l = (self.tau - 0.5) / 3.0

@@ -112,6 +112,29 @@ def _upstream(f, lay, k, q, ix, iy, iz, owner, shape, layer, periodic, centres, 
     return f[slot_xyz(q, ix, iy, iz, lay, nx, ny, nz)]
 
 
+#: columns of the per-sphere link sums of :func:`apply_sphere_links`
+LINK_COLUMNS = 23
+
+
+def link_loads(total):
+    """Force and torque per sphere (lattice units, (n, 6)) from the summed link columns.
+
+    The momentum exchange sums the lattice's absolute pressure ``rho c_s^2`` over the
+    sphere's links.  On a closed link set that part nearly cancels; where a contact partner,
+    a wall or another sphere's solid nodes cover part of the surface, the links there are
+    missing and the absolute pressure on the rest pushes the sphere towards the covered
+    part: at ``rho c_s^2`` = 1/3 in lattice units that is about 0.05 lattice force units per
+    missing link, tens of times a sediment grain's submerged weight at d/dx = 6.  So each
+    sphere's force and torque are taken relative to its own mean surrounding density: the
+    link forces of the rest state at that density (columns 15-20 times the link-averaged
+    node density, columns 21/22) are subtracted.  A uniform pressure then exerts nothing,
+    on a covered surface too, and pressure differences across the sphere (form drag, lift)
+    are kept."""
+    n = np.maximum(total[:, 22], 1.0)
+    rho_mean = total[:, 21] / n
+    return total[:, :6] - rho_mean[:, None] * total[:, 15:21]
+
+
 @nb.njit(parallel=True, **JIT)
 def apply_sphere_links(f, lay, shape, layer, periodic, owner, node, dirs, delta, sphere,
                        bounds, centres, vel, omega, buf):
@@ -181,6 +204,16 @@ def apply_sphere_links(f, lay, shape, layer, periodic, owner, node, dirs, delta,
             out[s, 12] += gz * rx
             out[s, 13] += gz * ry
             out[s, 14] += gz * rz
+            # the link's force at rest per unit density, its torque, and the node density:
+            # the caller takes the sphere's mean surrounding pressure off (see LINK_COLUMNS)
+            out[s, 15] += w2 * _CX[q]
+            out[s, 16] += w2 * _CY[q]
+            out[s, 17] += w2 * _CZ[q]
+            out[s, 18] += w2 * (ry * _CZ[q] - rz * _CY[q])
+            out[s, 19] += w2 * (rz * _CX[q] - rx * _CZ[q])
+            out[s, 20] += w2 * (rx * _CY[q] - ry * _CX[q])
+            out[s, 21] += rho
+            out[s, 22] += 1.0
 
 
 @nb.njit(**JIT)
