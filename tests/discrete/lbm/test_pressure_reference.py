@@ -37,3 +37,19 @@ def test_absolute_reference_pushes_a_sphere_at_the_wall_towards_it():
 def test_pressure_reference_is_validated():
     with pytest.raises(ValueError, match="pressure_reference = 'gauge': must be one of"):
         LBMParameters(shape=(4, 4, 4), dx=DX, dt=1e-4, pressure_reference="gauge")
+
+
+def test_two_touching_spheres_at_rest():
+    """Overlapping by 0.2 dx: the plain momentum exchange pulls them together (the links
+    inside the partner are missing); relative to the surrounding pressure, nothing."""
+    out = {}
+    for ref in ("absolute", "surrounding"):
+        m = LBMModel(LBMParameters(shape=(24, 16, 16), dx=DX, dt=1e-4, nu=1e-6, pressure_reference=ref))
+        m.initialize()
+        m.set_spheres(np.array([[9.0, 8.0, 8.0], [14.8, 8.0, 8.0]]) * DX, np.array([3.0, 3.0]) * DX)
+        for _ in range(3):
+            m.step()
+        out[ref] = m.sphere_force
+    assert np.abs(out["surrounding"]).max() < 1e-12
+    a = out["absolute"]
+    assert a[0, 0] > 1e-2 and a[1, 0] == pytest.approx(-a[0, 0], rel=1e-9)   # attraction
