@@ -202,10 +202,14 @@ class CoupledModel:
                                     self.impulse)
         else:                                # the first placement is initialisation
             self.impulse[:] = 0.0
-        if self.params.reference_pressure:
+        if self.params.reference_pressure and lbm.params.pressure_reference == "absolute":
+            # (with pressure_reference = "surrounding" the LBM takes each sphere's own
+            # surrounding pressure off itself: no fixed reference density here then)
             node, dirs, delta, sphere, _ = lbm._spheres.links
             X.reference_pressure_links(node, dirs, delta, sphere, lbm._spheres.centres,
                                        lbm.array_shape, lbm.periodic, 1.0, self.reference)
+        else:
+            self.reference[:] = 0.0
         self.mapped = True
 
     def _collect(self) -> None:

@@ -55,9 +55,10 @@ class LBMParameters:
     one array) or ``pull`` (two arrays); both give the same populations to round-off;
     pressure_reference: ``absolute`` (the plain momentum exchange: the lattice's absolute
     pressure acts on every link, so a sphere whose surface is partly covered by a contact
-    partner or a wall is pushed towards it, docs/coupling.md) or ``surrounding`` (each
-    sphere's force relative to its mean surrounding pressure; not yet the default: the
-    bouncing case has to be re-validated with it).
+    partner or a wall is pushed towards it; the coupler takes it off at the fixed density 1,
+    docs/coupling.md) or ``surrounding`` (each sphere's force relative to its own mean
+    surrounding pressure, whatever the lattice's mean density; the coupler then adds no
+    reference of its own; not yet the default).
     """
 
     shape: tuple[int, int, int]

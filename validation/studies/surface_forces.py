@@ -46,8 +46,10 @@ def main(argv=None):
     ap.add_argument("--tau-star", type=float, default=0.12)
     ap.add_argument("--floor", default="flat", choices=W.FLOORS)
     ap.add_argument("--steps", type=int, default=200)
+    ap.add_argument("--pressure-reference", default="absolute", help="LBM pressure reference (absolute, surrounding)")
     a = ap.parse_args(argv)
-    top, every, scale = surface_loads(a.checkpoint, tau_star=a.tau_star, steps=a.steps, floor=a.floor)
+    top, every, scale = surface_loads(a.checkpoint, tau_star=a.tau_star, steps=a.steps, floor=a.floor,
+                                      pressure_reference=a.pressure_reference)
     for name, f in (("surface grains", top), ("all free grains", every)):
         for k, axis in enumerate("xyz"):
             v = f[:, k]
