@@ -10,20 +10,21 @@ from discrete.lbm import LBMModel, LBMParameters, Wall
 DX = 1e-3
 
 
-def _sphere_force(ref, z0):
+def _sphere_force(ref, z0, rho=1000.0):
     m = LBMModel(LBMParameters(shape=(16, 16, 16), dx=DX, dt=1e-4, nu=1e-6, pressure_reference=ref,
                                walls=(Wall(axis=2, side="low", kind="no_slip"),
                                       Wall(axis=2, side="high", kind="no_slip"))))
-    m.initialize()
+    m.initialize(rho=rho)
     m.set_spheres(np.array([[8.0, 8.0, z0]]) * DX, np.array([3.0 * DX]))
     for _ in range(3):
         m.step()
     return m.sphere_force[0], m.sphere_torque[0]
 
 
+@pytest.mark.parametrize("rho", [1000.0, 1003.0])   # the lattice's density drifts in long runs
 @pytest.mark.parametrize("z0", [8.0, 3.3])   # free, and 0.3 dx from the floor
-def test_surrounding_reference_gives_no_force_at_rest(z0):
-    f, t = _sphere_force("surrounding", z0)
+def test_surrounding_reference_gives_no_force_at_rest(z0, rho):
+    f, t = _sphere_force("surrounding", z0, rho)
     assert np.abs(f).max() < 1e-12 and np.abs(t).max() < 1e-15
 
 
