@@ -77,6 +77,13 @@ def spheres_first_half_packed(x, v, w, f, tq, mass, radius, kind, dt, x_build, r
 
 
 @jit_inline
+def _half_kick(vw, f0, f1, f2, t0, t1, t2, dtfm, dtirotate):
+    """``(v, w)`` after a half kick."""
+    return (vw[0] + dtfm * f0, vw[1] + dtfm * f1, vw[2] + dtfm * f2,
+            vw[3] + dtirotate * t0, vw[4] + dtirotate * t1, vw[5] + dtirotate * t2)
+
+
+@jit_inline
 def ranked_kick_drift(P, Pn, s, f0, f1, f2, t0, t1, t2, dt, dtf, dtfrot, x_build, kick, drift):
     """The closing half kick of rank ``s`` of the packed records with force ``f`` and torque
     ``t`` (``kick``), then (``drift``) its state kept in ``Pn`` and the next step's half kick
@@ -87,63 +94,36 @@ def ranked_kick_drift(P, Pn, s, f0, f1, f2, t0, t1, t2, dt, dtf, dtfrot, x_build
     r = P[s, 3]
     dtfm = dtf / m
     dtirotate = dtfrot / (r * r * m)
-    v0 = P[s, 4]
-    v1 = P[s, 5]
-    v2 = P[s, 6]
-    w0 = P[s, 8]
-    w1 = P[s, 9]
-    w2 = P[s, 10]
+    vw = (P[s, 4], P[s, 5], P[s, 6], P[s, 8], P[s, 9], P[s, 10])
     if kick:
-        v0 += dtfm * f0
-        v1 += dtfm * f1
-        v2 += dtfm * f2
-        w0 += dtirotate * t0
-        w1 += dtirotate * t1
-        w2 += dtirotate * t2
-    if not drift:
-        P[s, 4] = v0
-        P[s, 5] = v1
-        P[s, 6] = v2
-        P[s, 8] = w0
-        P[s, 9] = w1
-        P[s, 10] = w2
-        return 0.0
+        vw = _half_kick(vw, f0, f1, f2, t0, t1, t2, dtfm, dtirotate)
     x0 = P[s, 0]
     x1 = P[s, 1]
     x2 = P[s, 2]
-    Pn[s, 0] = x0
-    Pn[s, 1] = x1
-    Pn[s, 2] = x2
-    Pn[s, 3] = r
-    Pn[s, 4] = v0
-    Pn[s, 5] = v1
-    Pn[s, 6] = v2
-    Pn[s, 7] = m
-    Pn[s, 8] = w0
-    Pn[s, 9] = w1
-    Pn[s, 10] = w2
-    v0 += dtfm * f0
-    v1 += dtfm * f1
-    v2 += dtfm * f2
-    x0 += dt * v0
-    x1 += dt * v1
-    x2 += dt * v2
-    w0 += dtirotate * t0
-    w1 += dtirotate * t1
-    w2 += dtirotate * t2
-    P[s, 0] = x0
-    P[s, 1] = x1
-    P[s, 2] = x2
-    P[s, 4] = v0
-    P[s, 5] = v1
-    P[s, 6] = v2
-    P[s, 8] = w0
-    P[s, 9] = w1
-    P[s, 10] = w2
-    d0 = x0 - x_build[s, 0]
-    d1 = x1 - x_build[s, 1]
-    d2 = x2 - x_build[s, 2]
-    return d0 * d0 + d1 * d1 + d2 * d2
+    d = 0.0
+    if drift:
+        for a in range(3):
+            Pn[s, a] = P[s, a]
+        Pn[s, 3] = r
+        Pn[s, 7] = m
+        for a in range(3):
+            Pn[s, 4 + a] = vw[a]
+            Pn[s, 8 + a] = vw[3 + a]
+        vw = _half_kick(vw, f0, f1, f2, t0, t1, t2, dtfm, dtirotate)
+        x0 += dt * vw[0]
+        x1 += dt * vw[1]
+        x2 += dt * vw[2]
+        P[s, 0] = x0
+        P[s, 1] = x1
+        P[s, 2] = x2
+        d0 = x0 - x_build[s, 0]
+        d1 = x1 - x_build[s, 1]
+        d2 = x2 - x_build[s, 2]
+        d = d0 * d0 + d1 * d1 + d2 * d2
+    for a in range(3):
+        P[s, 4 + a] = vw[a]
+        P[s, 8 + a] = vw[3 + a]
+    return d
 
 
 @pjit

@@ -237,13 +237,7 @@ def _scatter(P, nbr, hist, n, kk, ii, out, fb, tb, worst):
     """The batch's forces and torques into the buffers and its histories back, in list order;
     ``worst = (ratio, s, p)`` is updated with the batch's largest overlap / smaller radius."""
     icur = -1
-    radi = 0.0
-    fxi = 0.0
-    fyi = 0.0
-    fzi = 0.0
-    txi = 0.0
-    tyi = 0.0
-    tzi = 0.0
+    radi = fxi = fyi = fzi = txi = tyi = tzi = 0.0
     for m in range(n):
         i = ii[m]
         if i != icur:
@@ -251,12 +245,7 @@ def _scatter(P, nbr, hist, n, kk, ii, out, fb, tb, worst):
                 _add_row(fb, tb, icur, fxi, fyi, fzi, txi, tyi, tzi)
             icur = i
             radi = P[i, 3]
-            fxi = 0.0
-            fyi = 0.0
-            fzi = 0.0
-            txi = 0.0
-            tyi = 0.0
-            tzi = 0.0
+            fxi = fyi = fzi = txi = tyi = tzi = 0.0
         k = kk[m]
         j = nbr[k]
         radj = P[j, 3]

@@ -19,11 +19,12 @@ grains), so the kinds compare with each other, not with zero.
 from __future__ import annotations
 
 import argparse
+import math
 
 import numpy as np
 
 from discrete.dem import DEMModel, DEMParameters, Particles, PlaneWall
-from discrete.dem.beds import floor_layer, rain_positions, settle
+from discrete.dem.beds import rain_positions, settle
 from discrete.homogenise.bins import Bins
 from discrete.homogenise.grains import grain_overlaps
 from validation.cases import wwf_bedload as W
@@ -37,34 +38,33 @@ def _params():
 
 def pour(kind: str, seed: int):
     """Pour and settle one bed; returns positions, radii, the mobile mask, the floor height
-    (top of the fixed layer's centres, or the plane) and the stop reason."""
+    (the top of the fixed grains, or the plane) and the stop reason.  ``flat`` and ``rough``
+    are the case's own pour (:func:`validation.cases.wwf_bedload.pour_bed`)."""
     if kind not in KINDS:
         raise ValueError(f"kind = {kind!r}: must be one of {KINDS}")
-    p = _params()
+    p = {**_params(), "seed": seed}
     d = p["diameter"]
+    if kind != "poly":
+        bed = W.pour_bed({**p, "floor": kind})
+        n, nf = len(bed["x"]), len(bed["floor_x"])
+        x = np.vstack([bed["x"], bed["floor_x"]])
+        r = np.concatenate([bed["radius"], np.full(nf, d / 2)])
+        return x, r, np.arange(n + nf) < n, 0.5 * d if nf else 0.0, bed["pour_stop"]
     lx, ly = p["lx"] * d, p["ly"] * d
     rng = np.random.default_rng(seed)
     n = int(p["n_grains"])
-    r = np.full(n, d / 2)
-    if kind == "poly":
-        r = d / 2 * rng.uniform(0.9, 1.1, n)
-        r *= (n * (d / 2) ** 3 / (r ** 3).sum()) ** (1 / 3)
-    lowest = {"flat": 0.6 * d, "poly": 1.0 * d, "rough": 1.2 * d}[kind]
-    x0 = rain_positions(r, (0, 0, 0), (lx, ly, 1e3), lowest, rng=rng, gap=0.3 if kind == "poly" else 0.15)
+    r = d / 2 * rng.uniform(0.9, 1.1, n)
+    r *= (n * (d / 2) ** 3 / (r ** 3).sum()) ** (1 / 3)
+    x0 = rain_positions(r, (0, 0, 0), (lx, ly, 1e3), 1.0 * d, rng=rng, gap=0.3)
     part = Particles()
     part.add_spheres(x0, r, "grain", density=p["rho_s"])
-    plane = 0.0
-    if kind == "rough":
-        part.add_spheres(floor_layer(rng, lx, ly, d), d / 2, "grain", density=p["rho_s"], fixed=True)
-        plane = -0.5 * d
-    g_b = (1.0 - W.RHO_F / p["rho_s"]) * W.G
+    g_b = (1.0 - W.RHO_F / p["rho_s"]) * W.G * math.cos(math.atan(p["slope"]))   # as the case
     par = DEMParameters(dt=W._contact_time(p) / 25.0, box_lo=(0, 0, -d), box_hi=(lx, ly, float(x0[:, 2].max()) + 2 * d),
                         periodic=(True, True, False), gravity=(0, 0, -g_b), skin=0.1 * d)
     m = DEMModel(part, W._interactions(p), par,
-                 walls=(PlaneWall(point=(0, 0, plane), normal=(0, 0, 1), material="floor"),))
+                 walls=(PlaneWall(point=(0, 0, 0), normal=(0, 0, 1), material="floor"),))
     sim = settle(m, tolerance=1e-7, check_every=200, min_time=0.05, max_time=p["pour_time"])
-    floor = 0.5 * d if kind == "rough" else 0.0
-    return m.x.copy(), m.radius.copy(), ~m.immobile, floor, sim.stop_reason
+    return m.x.copy(), m.radius.copy(), ~m.immobile, 0.0, sim.stop_reason
 
 
 def layering(x, r, mobile, floor, d, area) -> tuple[float, float, float]:
