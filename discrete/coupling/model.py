@@ -100,6 +100,10 @@ class CoupledModel:
         self.prev_force = np.zeros((n, 3))
         self.prev_torque = np.zeros((n, 3))
         self.mapped = False
+        #: mean fluid density (lattice units) the mass correction holds, and the density it
+        #: has added so far (a diagnostic of the moving boundaries' mass change)
+        self.density_target = math.nan
+        self.density_added = 0.0
         self.iteration = 0
         self.time = 0.0
         self.last_travel = 0.0
@@ -149,6 +153,9 @@ class CoupledModel:
         self.map_spheres()
         t1 = clock()
         self.lbm.step()
+        every = self.params.mass_correction_every
+        if every and (self.iteration + 1) % every == 0:
+            self.correct_mass()
         t2 = clock()
         self._collect()
         self._load_dem()
@@ -171,8 +178,8 @@ class CoupledModel:
         state = {f"dem_{k}": v for k, v in self.dem.get_state().items()}
         state.update({f"lbm_{k}": v for k, v in self.lbm.get_state().items()})
         state.update({f"cpl_{k}": getattr(self, k).copy() for k in _OWN_STATE})
-        state.update(cpl_mapped=self.mapped,
-                     iteration=self.iteration)
+        state.update(cpl_mapped=self.mapped, cpl_density_target=self.density_target,
+                     cpl_density_added=self.density_added, iteration=self.iteration)
         return state
 
     def set_state(self, state: dict) -> None:
@@ -185,6 +192,11 @@ class CoupledModel:
                                  f"{getattr(self, k).shape}")
             setattr(self, k, a.copy())
         self.mapped = bool(state["cpl_mapped"])
+        # (checkpoints from before the mass correction: its target is taken at once)
+        self.density_target = float(state.get("cpl_density_target", math.nan))
+        self.density_added = float(state.get("cpl_density_added", 0.0))
+        if self.mapped and not math.isfinite(self.density_target):
+            self.density_target = self._mean_density()
         self.iteration = int(state["iteration"])
         self.time = self.iteration * self.dt
 
@@ -202,6 +214,8 @@ class CoupledModel:
                                     self.impulse)
         else:                                # the first placement is initialisation
             self.impulse[:] = 0.0
+        if not self.mapped:
+            self.density_target = self._mean_density()
         if self.params.reference_pressure and lbm.params.pressure_reference == "absolute":
             # (with pressure_reference = "surrounding" the LBM takes each sphere's own
             # surrounding pressure off itself: no fixed reference density here then)
@@ -211,6 +225,21 @@ class CoupledModel:
         else:
             self.reference[:] = 0.0
         self.mapped = True
+
+    def _mean_density(self) -> float:
+        mass, count = self.lbm.fluid_mass()
+        return mass / count if count else 1.0
+
+    def correct_mass(self) -> float:
+        """Set the mean lattice density of the fluid nodes back to :attr:`density_target`
+        (the difference added at rest to every fluid node, momentum unchanged); returns the
+        density added (lattice units)."""
+        if not math.isfinite(self.density_target):
+            return 0.0
+        drho = self.density_target - self._mean_density()
+        self.lbm.add_fluid_density(drho)
+        self.density_added += drho
+        return drho
 
     def _collect(self) -> None:
         """Phase 2 (after the LBM step): SI force and torque on each sphere."""

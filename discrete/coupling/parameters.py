@@ -4,6 +4,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 
 def _bad(name, value, allowed):
     raise ValueError(f"{name} = {value!r}: must be {allowed}")
@@ -35,6 +37,13 @@ class CouplingParameters:
         each link, so that grains touching each other or a wall (no fluid node between) are
         not pressed together by the absolute lattice pressure ``rho c_s^2``; it cancels
         exactly on a fully wetted grain (:func:`~discrete.coupling.exchange.reference_pressure_links`).
+    mass_correction_every
+        every this many fluid steps, set the mean lattice density of the fluid nodes back to
+        its value at the first mapping by adding the difference at rest to every fluid node
+        (``0``: never).  Moving spheres change the fluid mass a little each step (moving
+        bounce-back links, covered and refilled nodes: +0.3 % per second on the compact
+        bedload bed without it); the correction changes no momentum
+        (:mod:`discrete.lbm.mass`, docs/coupling.md).
     """
 
     n_sub: int = 50
@@ -44,6 +53,7 @@ class CouplingParameters:
     average: bool = True
     moving_boundary_impulse: bool = True
     reference_pressure: bool = True
+    mass_correction_every: int = 100
 
     def __post_init__(self):
         if isinstance(self.n_sub, bool) or int(self.n_sub) != self.n_sub or self.n_sub < 1:
@@ -60,6 +70,10 @@ class CouplingParameters:
         if self.travel_warn > self.travel_limit:
             _bad("travel_warn", self.travel_warn,
                  f"<= travel_limit = {self.travel_limit!r}")
+        m = self.mass_correction_every
+        if isinstance(m, bool) or not isinstance(m, (int, np.integer)) or m < 0:
+            _bad("mass_correction_every", m, "an integer >= 0 (fluid steps; 0 = never)")
+        object.__setattr__(self, "mass_correction_every", int(m))
         for name in ("average", "moving_boundary_impulse", "reference_pressure"):
             if not isinstance(getattr(self, name), bool):
                 _bad(name, getattr(self, name), "True or False")

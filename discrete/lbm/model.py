@@ -21,6 +21,7 @@ import numpy as np
 
 from discrete.lbm import kernels as K
 from discrete.lbm import links as Lk
+from discrete.lbm import mass as M
 from discrete.lbm import spheres as S
 from discrete.lbm.boundaries import Wall, apply_wall_links, build_wall_links, check_walls, \
     navier_slip_update
@@ -53,12 +54,13 @@ class LBMParameters:
     ``tau_m = 1/2 + magic / (tau - 1/2)``); magic: the TRT parameter (3/16: half-way
     bounce-back walls and drag independent of the viscosity); streaming: ``aa`` (in place,
     one array) or ``pull`` (two arrays); both give the same populations to round-off;
-    pressure_reference: ``absolute`` (the plain momentum exchange: the lattice's absolute
-    pressure acts on every link, so a sphere whose surface is partly covered by a contact
-    partner or a wall is pushed towards it; the coupler takes it off at the fixed density 1,
-    docs/coupling.md) or ``surrounding`` (each sphere's force relative to its own mean
-    surrounding pressure, whatever the lattice's mean density; the coupler then adds no
-    reference of its own; not yet the default).
+    pressure_reference: ``surrounding`` (the default: each sphere's force relative to its
+    own mean surrounding pressure, whatever the lattice's mean density; the coupler then adds
+    no reference of its own) or ``absolute`` (the plain momentum exchange: the lattice's
+    absolute pressure acts on every link, so a sphere whose surface is partly covered by a
+    contact partner or a wall is pushed towards it; the coupler takes it off at the fixed
+    density 1, which leaves a push of ``(rho_mean - 1) c_s^2`` per covered link once the
+    lattice's mean density has drifted, docs/coupling.md).
     """
 
     shape: tuple[int, int, int]
@@ -75,7 +77,7 @@ class LBMParameters:
     collision: str = "bgk"
     magic: float = 3.0 / 16.0
     streaming: str = "aa"
-    pressure_reference: str = "absolute"
+    pressure_reference: str = "surrounding"
 
     def __post_init__(self):
         shape = tuple(self.shape)
@@ -412,6 +414,18 @@ class LBMModel:
         u = np.empty((3, self.n))
         K.moments(self._f[0], *self._lattice(), *(float(v) for v in self.g), rho, u)
         return rho, u
+
+    def fluid_mass(self) -> tuple[float, int]:
+        """Lattice mass on the fluid nodes (sum of node densities, lattice units) and the
+        number of fluid nodes (:mod:`discrete.lbm.mass`)."""
+        return M.fluid_mass(self._f[0], self.owner, *self._lattice())
+
+    def add_fluid_density(self, drho: float) -> None:
+        """Raise the lattice density of every fluid node by ``drho`` at rest (``w_i drho`` on
+        each population: momentum unchanged)."""
+        if not np.isfinite(drho):
+            raise ValueError(f"drho = {drho!r}: must be finite")
+        M.add_rest_density(self._f[0], self.owner, *self._lattice(), float(drho))
 
     @property
     def fluid(self) -> np.ndarray:

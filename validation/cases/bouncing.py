@@ -36,7 +36,9 @@ slow-down just before contact is included in the trajectory, so the extremum is 
 fraction of a diameter above the floor), ``u_rebound`` the largest rising speed between the
 first contact and the apex of the first bounce; ``e_wet = u_rebound / u_impact``.  Also
 reported: ``e_wet_contact`` from the velocities at the fluid steps just before and just after
-the contact (not extremal).
+the contact (not extremal).  The contact lasts 0.8 of a fluid step, so it can straddle two
+fluid steps: "just before" is the last sample at which the sphere does not overlap the floor
+(``gap > 0``), which is one or two samples before the first upward one.
 
 Reference values.  Read here (stored abstracts): Joseph, Zenit, Hunt & Rosenwinkel (2001),
 J. Fluid Mech. 433, 329 - no rebound below St about 10, e approaches its dry value above St
@@ -97,11 +99,14 @@ LEGENDRE_K = 35.0       # e_wet/e_dry = exp(-K/St), Legendre et al. 2005 (unconf
 
 PRESETS = {
     "tiny": dict(d_over_dx=5, box_d=(5.0, 5.0, 6.0), release_gap_d=1.4, n_sub=50,
-                 travel=0.009, contacts=1, t_end=0.25, collision="bgk"),
+                 travel=0.009, contacts=1, t_end=0.25, collision="bgk",
+                 pressure_reference="surrounding"),
     "compact": dict(d_over_dx=8, box_d=(6.0, 6.0, 7.0), release_gap_d=1.4, n_sub=50,
-                    travel=0.009, contacts=2, t_end=0.4, collision="bgk"),
+                    travel=0.009, contacts=2, t_end=0.4, collision="bgk",
+                 pressure_reference="surrounding"),
     "full": dict(d_over_dx=12, box_d=(8.0, 8.0, 8.0), release_gap_d=1.4, n_sub=50,
-                 travel=0.009, contacts=2, t_end=0.4, collision="bgk"),
+                 travel=0.009, contacts=2, t_end=0.4, collision="bgk",
+                 pressure_reference="surrounding"),
 }
 
 
@@ -210,7 +215,8 @@ def build(preset: str = "tiny", **overrides) -> CoupledModel:
     lbm = LBMModel(LBMParameters(
         shape=shape, dx=dx, dt=dt_f, rho=RHO_F, nu=nu,
         walls=tuple(Wall(axis=a, side=s) for a in range(3) for s in ("low", "high")),
-        check_every=100, collision=p["collision"]))
+        check_every=100, collision=p["collision"],
+        pressure_reference=p["pressure_reference"]))
     model = CoupledModel(dem, lbm, CouplingParameters(n_sub=n_sub))
     model.case = {**p, "dx": dx, "shape": shape, "box_m": box, "dt_fluid": dt_f, "dt_dem": dt,
                   "tau": lbm.tau, "kn": kn, "release": release}
@@ -305,7 +311,8 @@ def compare(ds: xr.Dataset) -> dict:
     e_wet, e_dry, e_wet_over_e_dry
         ``u_rebound / u_impact``, the measured dry restitution of the contact law and the ratio;
     e_wet_contact
-        ``-w(after) / w(before)`` at the fluid steps enclosing the first contact;
+        ``-w(after) / w(before)`` at the fluid steps enclosing the first contact (before: the
+        last sample without overlap, ``gap > 0``);
     legendre_ratio_unconfirmed, e_ratio_minus_legendre_exp35_unconfirmed
         ``exp(-35/St)`` at the measured St and ``e_wet/e_dry`` minus it;
     approach_slowdown
@@ -332,6 +339,8 @@ def compare(ds: xr.Dataset) -> dict:
                 "e_ratio_minus_legendre_exp35_unconfirmed": -legendre_ratio(st),
                 "approach_slowdown": nan}
     u_imp = float(-w[:k].min())
+    # the last sample before the contact began (it may have begun within step k - 1)
+    before = k - 1 if gap[k - 1] > 0.0 or k < 2 else k - 2
     # rising segment: from the contact to the apex (first downward sample after it)
     down = np.flatnonzero(w[k:] < 0.0)
     end = k + int(down[0]) if down.size else len(w)
@@ -349,10 +358,10 @@ def compare(ds: xr.Dataset) -> dict:
             "u_impact": u_imp, "u_rebound": u_reb,
             "impact_stokes": st, "impact_reynolds": RHO_F * u_imp * D / ETA,
             "e_wet": e_wet, "e_wet_over_e_dry": ratio,
-            "e_wet_contact": float(w[k] / -w[k - 1]),
+            "e_wet_contact": float(w[k] / -w[before]),
             "legendre_ratio_unconfirmed": legendre_ratio(st),
             "e_ratio_minus_legendre_exp35_unconfirmed": ratio - legendre_ratio(st),
-            "approach_slowdown": 1.0 - float(-w[k - 1]) / u_imp}
+            "approach_slowdown": 1.0 - float(-w[before]) / u_imp}
 
 
 def plot(ds: xr.Dataset, path, *, overwrite: bool = False):

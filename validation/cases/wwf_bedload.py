@@ -125,7 +125,7 @@ PRESETS = {
 }
 #: fluid-solver options (overridable): collision, TRT magic parameter, Smagorinsky constant
 FLUID_OPTIONS = dict(collision="bgk", magic=3.0 / 16.0, smagorinsky=C_SMAGORINSKY,
-                     perturbation=0.0, pressure_reference="absolute")
+                     perturbation=0.0, pressure_reference="surrounding")
 #: bed options (overridable): the DEM floor under the poured bed
 BED_OPTIONS = dict(floor="flat")
 FLOORS = ("flat", "rough")
@@ -409,7 +409,11 @@ def run(preset="tiny", tau_star=DEFAULT_TAU_STAR, group="base", checkpoint=None,
         "bed_surface_settled": c["bed_surface_settled"], "bed_shift": c["shift"],
         "d_over_dx": c["d_over_dx"], "dx": c["dx"], "lattice_shape": np.asarray(c["shape"]),
         "dt_fluid": c["dt_fluid"], "dt_dem": c["dt_dem"], "n_sub": c["n_sub"],
-        "tau": c["tau"], "collision": c["collision"], "pressure_reference": c["pressure_reference"], "smagorinsky": C_SMAGORINSKY,
+        "tau": c["tau"], "collision": c["collision"],
+        "pressure_reference": c["pressure_reference"], "smagorinsky": C_SMAGORINSKY,
+        "mass_correction_every": model.coupled.params.mass_correction_every,
+        "fluid_density_added_relative": model.coupled.density_added
+        / model.coupled.density_target,
         "travel_target_dx": c["travel"], "u_ref": c["u_ref"], "u_star": c["u_star"],
         "fluid_steps": model.iteration, "simulated_time": t_end, "t_end": c["t_end"],
         "stop_reason": sim.stop_reason, "wall_time": sim.wall_time,

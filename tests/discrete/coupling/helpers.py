@@ -22,14 +22,15 @@ def interactions(rho_s):
 
 def coupled(particles, *, n=20, rho_s=2000.0, gravity=(0.0, 0.0, 0.0),
             fluid_gravity=(0.0, 0.0, 0.0), walls=(), periodic=(True, True, True),
-            n_sub=10, dt_f=DT_F, check_every=100, **cpl):
+            n_sub=10, dt_f=DT_F, check_every=100, pressure_reference="surrounding", **cpl):
     """Cubic box of ``n`` nodes a side (``n DX`` metres), fluid at rest."""
     L = n * DX
     dem = DEMModel(particles, interactions(rho_s),
                    DEMParameters(dt=dt_f / n_sub, box_lo=(0.0,) * 3, box_hi=(L,) * 3,
                                  periodic=periodic, gravity=gravity, skin=0.5 * DX))
     lbm = LBMModel(LBMParameters(shape=(n, n, n), dx=DX, dt=dt_f, rho=RHO_F, nu=NU,
-                                 gravity=fluid_gravity, walls=walls, check_every=check_every))
+                                 gravity=fluid_gravity, walls=walls, check_every=check_every,
+                                 pressure_reference=pressure_reference))
     return CoupledModel(dem, lbm, CouplingParameters(n_sub=n_sub, **cpl))
 
 

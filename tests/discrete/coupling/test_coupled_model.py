@@ -220,22 +220,24 @@ def test_guard_tau_and_nan():
     assert e.value.diagnostics["field"] in ("hydro_force", "f")
 
 
-def _two_spheres():
+def _two_spheres(**kw):
     p = Particles()
     p.add_spheres([[5 * DX, 8 * DX, 8 * DX], [11.02 * DX, 8 * DX, 8 * DX]], 3.0 * DX, "grain",
                   density=2000.0, velocities=[[0.8e-3, 0, 2e-4], [-0.8e-3, 0, 0]])
-    return coupled(p, n=16, gravity=(0, 0, -0.01), shrink=0.0)
+    return coupled(p, n=16, gravity=(0, 0, -0.01), shrink=0.0, **kw)
 
 
 def test_restart_is_bit_identical(tmp_path):
     n = 6            # contact from about step 1.3 for about 3 steps: checkpoint mid-contact
-    a = _two_spheres()
+    kw = dict(mass_correction_every=2)       # mass corrections before and after it
+    a = _two_spheres(**kw)
     Simulation(a, stop_iteration=n).run()
-    b = _two_spheres()
+    b = _two_spheres(**kw)
     Simulation(b, stop_iteration=n // 2, checkpoint_path=tmp_path / "c.npz").run()
-    c = _two_spheres()
+    c = _two_spheres(**kw)
     Simulation(c, stop_iteration=n).run(resume=tmp_path / "c.npz")
     assert np.abs(b.dem.hist).max() > 0         # the checkpoint holds a contact history
+    assert b.density_added != 0.0 and c.density_added != b.density_added
     sa, sc = a.get_state(), c.get_state()
     assert sa.keys() == sc.keys()
     for k in sa:
@@ -243,23 +245,27 @@ def test_restart_is_bit_identical(tmp_path):
     assert c.iteration == n and c.time == a.time
 
 
-@pytest.mark.parametrize("reference", [True, False])
-def test_touching_spheres_at_rest_feel_no_pressure_attraction(reference):
-    """Two spheres 0.02 dx apart (no fluid node between) in fluid at rest: without the
-    reference-pressure correction the open wetted surfaces feel the absolute lattice
-    pressure and are pressed together; with it the load vanishes.  A fully wetted sphere is
-    unchanged by the correction."""
+@pytest.mark.parametrize("pressure_reference, reference",
+                         [("absolute", True), ("absolute", False), ("surrounding", True),
+                          ("surrounding", False)])
+def test_touching_spheres_at_rest_feel_no_pressure_attraction(pressure_reference, reference):
+    """Two spheres 0.02 dx apart (no fluid node between) in fluid at rest: with the plain
+    momentum exchange and without the coupler's reference-pressure correction the open
+    wetted surfaces feel the absolute lattice pressure and are pressed together; with the
+    correction, or with each sphere's force taken relative to its surrounding pressure
+    (whatever the coupler's flag), the load vanishes.  A fully wetted sphere is unchanged by
+    the correction."""
     p = Particles()
     p.add_spheres([[5 * DX, 8 * DX, 8 * DX], [11.02 * DX, 8 * DX, 8 * DX]], 3.0 * DX, "grain",
                   density=2000.0)
-    m = coupled(p, n=16, reference_pressure=reference)
+    m = coupled(p, n=16, reference_pressure=reference, pressure_reference=pressure_reference)
     m.step()
     pressure_scale = RHO_F * (CS * DX / m.dt) ** 2 * DX ** 2     # p0 on one node face
     f = np.abs(m.hydro_force).max()
-    if reference:
+    if reference or pressure_reference == "surrounding":
         assert f < 1e-9 * pressure_scale
     else:
         assert f > 3 * pressure_scale and m.hydro_force[0, 0] > 0   # pushed towards sphere 1
-    single = coupled(one_sphere(C, R), n=16)
+    single = coupled(one_sphere(C, R), n=16, pressure_reference="absolute")
     single.map_spheres()
     assert np.abs(single.reference).max() < 1e-12
