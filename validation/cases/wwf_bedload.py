@@ -427,6 +427,8 @@ def run(preset="tiny", tau_star=DEFAULT_TAU_STAR, group="base", checkpoint=None,
         "q_star_mean": float(np.mean(q[in_win])), "q_star_std_window": float(np.std(q[in_win])),
         "q_star_relative_std": float(np.std(q[in_win]) / abs(np.mean(q[in_win])))
         if np.mean(q[in_win]) != 0 else float("nan"),
+        "q_star_standard_error": q_star_standard_error(q[in_win])
+        if in_win.sum() >= Q_BLOCKS else float("nan"),
         "floor": c["floor"],
         "floor_model": ("fixed grain layer (random sequential addition, centres on the floor) over a "
                         "DEM frictional plane half a diameter below; " if c["floor"] == "rough" else
@@ -463,6 +465,33 @@ def _on(ds_c, name, zr):
     return np.interp(zr, zc, ds_c[name].values, left=np.nan, right=np.nan)
 
 
+Q_BLOCKS = 4   # batch means for the standard error of the window-mean q*
+
+
+def window_q_star(ds: xr.Dataset) -> np.ndarray:
+    """The ``q*`` samples of the averaging window."""
+    t = ds["time"].values
+    ok = (t >= float(ds.attrs["averaging_window_start"])) & \
+         (t <= float(ds.attrs["averaging_window_end"]))
+    return ds["q_star"].values[ok]
+
+
+def q_star_standard_error(q, blocks: int = Q_BLOCKS) -> float:
+    """Standard error of the mean of the (correlated) series ``q`` by batch means: the
+    series is cut into ``blocks`` consecutive blocks of equal length (the first samples
+    that do not fill one are dropped) and the error is ``std(block means) / sqrt(blocks)``
+    (``ddof = 1``).  Successive samples of a run are correlated over many samples, so
+    ``std(q) / sqrt(n)`` would understate it."""
+    q = np.asarray(q, float)
+    if int(blocks) != blocks or blocks < 2:
+        raise ValueError(f"blocks = {blocks!r}: must be an integer >= 2")
+    n = q.size // blocks
+    if n < 1:
+        raise ValueError(f"{q.size} samples: need at least blocks = {blocks}")
+    means = q[q.size - n * blocks:].reshape(blocks, n).mean(axis=1)
+    return float(np.std(means, ddof=1) / math.sqrt(blocks))
+
+
 def compare(ds: xr.Dataset, continuum: xr.Dataset | None = None) -> dict:
     """Named errors of the discrete run against the continuum two-phase model.
 
@@ -470,6 +499,9 @@ def compare(ds: xr.Dataset, continuum: xr.Dataset | None = None) -> dict:
         ``q*`` (discrete, mean over the window) / ``q*`` (continuum);
     q_star_relative_std
         standard deviation of the discrete ``q*`` series over the window / its mean;
+    q_star_relative_standard_error
+        the window mean's standard error by batch means (:func:`q_star_standard_error`,
+        4 blocks) / the mean;
     phi_error
         rms over the bins with ``z_rel`` in ``[-2 d, 3 d]`` of ``phi_d - phi_c``, over the
         continuum's maximum ``phi``;
@@ -510,6 +542,8 @@ def compare(ds: xr.Dataset, continuum: xr.Dataset | None = None) -> dict:
     return {
         "q_star_ratio": q / qc if qc != 0 else float("nan"),
         "q_star_relative_std": float(ds.attrs["q_star_relative_std"]),
+        "q_star_relative_standard_error": q_star_standard_error(window_q_star(ds)) / abs(q)
+        if q != 0 else float("nan"),
         "phi_error": phi_err,
         "u_s_error": us_err,
         "u_f_error": uf_err,

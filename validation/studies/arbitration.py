@@ -1,0 +1,57 @@
+"""Can the discrete runs arbitrate?  ``q*`` of WWF runs that differ only in resolution or
+domain size, side by side: ``python -m validation.studies.arbitration REF.nc OTHER.nc ...``.
+
+For each run (a dataset written by :func:`validation.cases.wwf_bedload.run`) it prints the
+lattice, domain and grain count, the window-mean ``q*`` with its batch-means standard error
+(:func:`~validation.cases.wwf_bedload.q_star_standard_error`), and the relative difference
+from the first run with the standard error of that difference (the two errors combined as
+independent).  The acceptance asks for a difference under 20 %; whether a measured
+difference is resolved at all is told by its error.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+
+import xarray as xr
+
+from validation.cases import wwf_bedload as W
+
+
+def summary(ds: xr.Dataset) -> dict:
+    q = W.window_q_star(ds)
+    return {"d_over_dx": int(ds.attrs["d_over_dx"]),
+            "domain_d": (float(ds.attrs["domain_length_over_d"]),
+                         float(ds.attrs["domain_width_over_d"])),
+            "n_grains": int(ds.attrs["n_grains"]), "tau_star": float(ds.attrs["tau_star"]),
+            "tau_star_realised": float(ds.attrs["tau_star_realised"]),
+            "q_star": float(q.mean()), "q_star_error": W.q_star_standard_error(q),
+            "window": (float(ds.attrs["averaging_window_start"]),
+                       float(ds.attrs["averaging_window_end"]))}
+
+
+def difference(a: dict, b: dict) -> tuple[float, float]:
+    """``q*_b / q*_a - 1`` and its standard error (independent errors, first order)."""
+    r = b["q_star"] / a["q_star"]
+    err = r * math.hypot(a["q_star_error"] / a["q_star"], b["q_star_error"] / b["q_star"])
+    return r - 1.0, err
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("runs", nargs="+", help="netCDF files of WWF runs; the first is the reference")
+    a = ap.parse_args(argv)
+    rows = [summary(xr.open_dataset(p)) for p in a.runs]
+    print(f"{'run':<40} {'d/dx':>4} {'L x W [d]':>10} {'grains':>6} {'tau*':>6} "
+          f"{'q*':>8} {'+-':>7} {'vs ref':>8} {'+-':>6}")
+    for i, (path, r) in enumerate(zip(a.runs, rows)):
+        dv, de = difference(rows[0], r)
+        vs = f"{dv:>+8.3f} {de:>6.3f}" if i else f"{'ref':>8} {'':>6}"
+        print(f"{path.split('/')[-1]:<40} {r['d_over_dx']:>4} "
+              f"{r['domain_d'][0]:>4.0f} x {r['domain_d'][1]:<3.0f} {r['n_grains']:>6} "
+              f"{r['tau_star_realised']:>6.4f} {r['q_star']:>8.5f} {r['q_star_error']:>7.5f} "
+              f"{vs}")
+
+
+if __name__ == "__main__":
+    main()
