@@ -15,7 +15,9 @@ One coupled step, in this fixed order (the DEM state is at ``t_n`` on entry):
    the covered/uncovered node impulses taken (:mod:`discrete.coupling.exchange`);
 2. *fluid*: one LBM stream-collide with the moving-boundary links; momentum exchange gives
    each sphere's force ``F_n`` and torque ``T_n`` (about its centre), plus the node
-   impulses, minus the reference-pressure link terms (grains in contact);
+   impulses, minus the reference-pressure link terms (grains in contact); every
+   ``mass_correction_every`` fluid steps the mean fluid density is set back to its value at
+   the first mapping (:meth:`CoupledModel.correct_mass`);
 3. *average*: the DEM load is ``(F_n + F_{n-1}) / 2`` (and the same for torques; before
    the first fluid step ``F_{-1} = 0``, so each step's impulse is delivered half at once
    and half one step later and no momentum is lost), plus the buoyancy
