@@ -164,6 +164,8 @@ def _refill_planes(owner, shape, periodic, centres, radii, cap, node, dirs, delt
         got[x] = c
         if c > room:
             continue
+        last = -1
+        y = z = 0
         for i in range(c):
             src = prev_offs[x] + i
             dst = cap[x] + i
@@ -173,9 +175,34 @@ def _refill_planes(owner, shape, periodic, centres, radii, cap, node, dirs, delt
             node[dst] = k
             dirs[dst] = q
             sphere[dst] = sp
-            delta[dst] = _link_delta(k // (ny * nz), (k // nz) % ny, k % nz, q, sp, centres, radii,
-                                     shape, periodic)
+            if k != last:             # the plane's links are in node order
+                y = (k // nz) % ny
+                z = k % nz
+                last = k
+            delta[dst] = _link_delta(x, y, z, q, sp, centres, radii, shape, periodic)
     return got
+
+
+@nb.njit(parallel=True, **JIT)
+def _update_deltas(node, dirs, delta, sphere, centres, radii, shape, periodic):
+    """Wall distances of the links ``(node, dirs, sphere)`` for the spheres' new positions,
+    written into ``delta`` in place (the links themselves are unchanged).  The links are in
+    node order: a node's coordinates are found once for all its links."""
+    ny, nz = shape[1], shape[2]
+    n = node.size
+    blocks = 64
+    for b in nb.prange(blocks):
+        last = -1
+        x = y = z = 0
+        for m in range(b * n // blocks, (b + 1) * n // blocks):
+            k = node[m]
+            if k != last:
+                x = k // (ny * nz)
+                y = (k // nz) % ny
+                z = k % nz
+                last = k
+            delta[m] = _link_delta(x, y, z, dirs[m], sphere[m], centres, radii, shape,
+                                   periodic)
 
 
 @nb.njit(parallel=True, **JIT)
@@ -230,7 +257,8 @@ def build_links(owner, shape, layer, periodic, centres, radii, plane_counts=None
     ``previous`` links (as returned, same spheres in the same order) and the solid flags
     they were built on (``old_owner``), only the planes whose flags changed nearby are
     scanned again; the others keep their links with updated wall distances (the same links
-    and distances a full scan gives)."""
+    and distances a full scan gives).  If no flag changed at all, the ``previous`` arrays
+    are returned with their wall distances updated in place (no copy)."""
     shape = np.asarray(shape, np.int64)
     periodic = np.asarray(periodic)
     nx = int(shape[0])
@@ -246,6 +274,10 @@ def build_links(owner, shape, layer, periodic, centres, radii, plane_counts=None
             np.cumsum(previous[4], out=prev_offs[1:])
             dirty = _dirty_planes(owner, old_owner, nx, int(shape[1] * shape[2]),
                                   bool(periodic[0]))
+            if not dirty.any():      # no flag changed: the same links, new wall distances
+                node, dirs, delta, sphere, counts = previous
+                _update_deltas(node, dirs, delta, sphere, centres, radii, shape, periodic)
+                return node, dirs, delta, sphere, counts
             got = _refill_planes(owner, shape, periodic, centres, radii, cap, *work, dirty,
                                  prev_offs, previous[0], previous[1], previous[3])
         else:

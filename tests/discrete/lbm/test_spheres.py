@@ -116,8 +116,8 @@ def test_incremental_link_update_equals_a_full_scan():
     v = rng.normal(0, 0.004, (12, 3))
     m.set_spheres(c, r, velocities=v)
     kept = 0
-    for _ in range(30):
-        c = (c + v) % L
+    for i in range(30):
+        c = (c + (v if i % 3 else 1e-4 * v)) % L     # every third move too small to flip a node
         old = m.owner.copy()
         m.set_spheres(c, r, velocities=v)
         kept += int(np.array_equal(old, m.owner))
@@ -125,7 +125,9 @@ def test_incremental_link_update_equals_a_full_scan():
                               m._spheres.radii)
         for a, b in zip(m._spheres.links, fresh):
             assert np.array_equal(a, b)
-    assert kept < 30        # the flags did change on the way (the rescan path ran)
+    # the flags changed on some steps (the rescan path ran) and not on others (the
+    # wall distances were updated in place)
+    assert 0 < kept < 30, kept
 
 
 def _sphere_in_shear(d_nodes, box, tau=0.8, U=0.02, collision="trt"):
