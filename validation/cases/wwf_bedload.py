@@ -492,6 +492,13 @@ def q_star_standard_error(q, blocks: int = Q_BLOCKS) -> float:
     return float(np.std(means, ddof=1) / math.sqrt(blocks))
 
 
+def _half_difference(q) -> float:
+    h = q.size // 2
+    if h < 1 or q.mean() == 0:
+        return float("nan")
+    return float((q[q.size - h:].mean() - q[:h].mean()) / abs(q.mean()))
+
+
 def compare(ds: xr.Dataset, continuum: xr.Dataset | None = None) -> dict:
     """Named errors of the discrete run against the continuum two-phase model.
 
@@ -502,6 +509,9 @@ def compare(ds: xr.Dataset, continuum: xr.Dataset | None = None) -> dict:
     q_star_relative_standard_error
         the window mean's standard error by batch means (:func:`q_star_standard_error`,
         4 blocks) / the mean;
+    q_star_half_difference
+        (mean of the window's second half - mean of its first half) / the window mean: a
+        steady series gives a value within about twice the relative standard error;
     phi_error
         rms over the bins with ``z_rel`` in ``[-2 d, 3 d]`` of ``phi_d - phi_c``, over the
         continuum's maximum ``phi``;
@@ -544,6 +554,7 @@ def compare(ds: xr.Dataset, continuum: xr.Dataset | None = None) -> dict:
         "q_star_relative_std": float(ds.attrs["q_star_relative_std"]),
         "q_star_relative_standard_error": q_star_standard_error(window_q_star(ds)) / abs(q)
         if q != 0 else float("nan"),
+        "q_star_half_difference": _half_difference(window_q_star(ds)),
         "phi_error": phi_err,
         "u_s_error": us_err,
         "u_f_error": uf_err,
