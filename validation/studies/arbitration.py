@@ -37,11 +37,44 @@ def difference(a: dict, b: dict) -> tuple[float, float]:
     return r - 1.0, err
 
 
+def plot(datasets, labels, path):
+    """PNG: the ``q*`` series (window shaded) and the ``phi``, ``u_s`` and ``u_f`` profiles
+    against ``(z - z_b)/d`` of the runs, overlaid."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from continuum.dataset import atomic_savefig
+    fig, ax = plt.subplots(1, 4, figsize=(16, 4.5))
+    for ds, lab in zip(datasets, labels):
+        d = float(ds.attrs["diameter"])
+        zr = ds["z_rel"].values / d
+        line, = ax[0].plot(ds["time"].values, ds["q_star"].values, lw=1, label=lab)
+        t0, t1 = (float(ds.attrs["averaging_window_start"]),
+                  float(ds.attrs["averaging_window_end"]))
+        ax[0].hlines(W.window_q_star(ds).mean(), t0, t1, color=line.get_color(), lw=2.5)
+        for a, var in zip(ax[1:], ("phi", "u_s", "u_f")):
+            a.plot(ds[var].values, zr, color=line.get_color(), lw=1.2)
+    ax[0].set(xlabel="t [s]", ylabel="q* (thick: window mean)")
+    ax[0].legend(fontsize=8)
+    for a, lab in zip(ax[1:], ("phi", "u_s [m/s]", "u_f [m/s]")):
+        a.set(xlabel=lab, ylabel="(z - z_b) / d", ylim=(-3, 6))
+        a.axhline(0.0, color="k", lw=0.4)
+    fig.tight_layout()
+    return atomic_savefig(fig, path, overwrite=True)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("runs", nargs="+", help="netCDF files of WWF runs; the first is the reference")
+    ap.add_argument("--png", default=None, help="also write the overlay plot here")
     a = ap.parse_args(argv)
-    rows = [summary(xr.open_dataset(p)) for p in a.runs]
+    datasets = [xr.open_dataset(p) for p in a.runs]
+    rows = [summary(ds) for ds in datasets]
+    if a.png:
+        labels = [f"d/dx {r['d_over_dx']}, {r['domain_d'][0]:.0f} x {r['domain_d'][1]:.0f} d"
+                  for r in rows]
+        print("wrote", plot(datasets, labels, a.png))
     print(f"{'run':<40} {'d/dx':>4} {'L x W [d]':>10} {'grains':>6} {'tau*':>6} "
           f"{'q*':>8} {'+-':>7} {'vs ref':>8} {'+-':>6}")
     for i, (path, r) in enumerate(zip(a.runs, rows)):
