@@ -44,6 +44,8 @@ def test_parameters_are_validated():
         W.parameters("tiny", travel=0.05)
     with pytest.raises(ValueError, match="not parameters of the case"):
         W.parameters("tiny", colour="red")
+    with pytest.raises(ValueError, match="u_ref_over_u_star = 0.5: must be in"):
+        W.parameters("tiny", u_ref_over_u_star=0.5)
 
 
 def test_groups_change_the_parameters():
@@ -151,6 +153,14 @@ def test_restart_is_bit_identical(bed, tmp_path):
     assert np.array_equal(resumed["q_star"].values, straight["q_star"].values)
     for name in ("phi", "u_s", "u_f"):
         assert np.array_equal(resumed[name].values, straight[name].values, equal_nan=True)
+
+
+def test_reference_speed_sets_the_fluid_step(bed):
+    a = W.build("tiny", bed=bed).case
+    b = W.build("tiny", bed=bed, u_ref_over_u_star=6.0).case
+    assert a["u_ref"] == pytest.approx(12.0 * a["u_star"])
+    assert b["dt_fluid"] == pytest.approx(2.0 * a["dt_fluid"], rel=1e-12)
+    assert b["tau"] - 0.5 == pytest.approx(2.0 * (a["tau"] - 0.5), rel=1e-9)
 
 
 def test_grains_stay_within_the_travel_limit(tiny):

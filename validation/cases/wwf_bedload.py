@@ -40,7 +40,9 @@ Set-up (bed-aligned frame: ``x`` downstream, ``y`` span, ``z`` bed-normal up)
   ``u_* = sqrt(g S H)``, zero below the bed surface; grains start at rest.  (Not the
   continuum's profile, so a short run is not biased towards the comparison target.)
 * Time steps: the fluid step makes a grain at ``u_ref = 12 u_*`` (about the log-law surface
-  velocity) travel ``travel`` lattice spacings per fluid step (the coupler warns above 0.01 dx
+  velocity; the override ``u_ref_over_u_star`` changes the 12: the fastest grains of the
+  compact runs move at about 5 u_*, docs/wwf_bedload.md) travel ``travel`` lattice spacings
+  per fluid step (the coupler warns above 0.01 dx
   and stops above 0.02 dx); ``tau`` follows from the water viscosity and is very close to
   1/2 (the LES eddy viscosity keeps the sheared flow stable).  The DEM step is the largest
   ``dt_f / n_sub`` below 1/25 of the shortest binary contact time.
@@ -125,7 +127,8 @@ PRESETS = {
 }
 #: fluid-solver options (overridable): collision, TRT magic parameter, Smagorinsky constant
 FLUID_OPTIONS = dict(collision="bgk", magic=3.0 / 16.0, smagorinsky=C_SMAGORINSKY,
-                     perturbation=0.0, pressure_reference="surrounding")
+                     perturbation=0.0, pressure_reference="surrounding",
+                     u_ref_over_u_star=U_REF_OVER_U_STAR)
 #: bed options (overridable): the DEM floor under the poured bed
 BED_OPTIONS = dict(floor="flat")
 FLOORS = ("flat", "rough")
@@ -160,7 +163,7 @@ def parameters(preset="tiny", group="base", tau_star=DEFAULT_TAU_STAR, **overrid
               "d_over_dx": (3, 40), "t_end": (1e-6, 1e4), "pour_time": (1e-3, 100.0),
               "travel": (1e-4, 0.02), "slope": (1e-4, 0.2), "diameter": (1e-4, 0.1),
               "rho_s": (1001.0, 2e4), "friction": (0.0, 2.0), "restitution": (0.01, 0.99),
-              "perturbation": (0.0, 0.5)}
+              "perturbation": (0.0, 0.5), "u_ref_over_u_star": (1.0, 50.0)}
     for k, (a, b) in checks.items():
         v = p[k]
         if not (isinstance(v, (int, float)) and math.isfinite(v) and a <= v <= b):
@@ -311,7 +314,7 @@ def build(preset="tiny", tau_star=DEFAULT_TAU_STAR, group="base", *, bed: dict |
     plane = shift - (0.5 * d if len(floor_x) else 0.0)
     g_dem, th = _gravity(S)
     u_star = math.sqrt(G * S * depth)
-    u_ref = U_REF_OVER_U_STAR * u_star
+    u_ref = p["u_ref_over_u_star"] * u_star
     dt_f = p["travel"] * dx / u_ref
     dt_max = _contact_time(p) / 25.0
     n_sub = max(1, int(math.ceil(dt_f / dt_max - 1e-12)))
