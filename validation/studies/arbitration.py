@@ -72,8 +72,9 @@ def main(argv=None):
     datasets = [xr.open_dataset(p) for p in a.runs]
     rows = [summary(ds) for ds in datasets]
     if a.png:
-        labels = [f"d/dx {r['d_over_dx']}, {r['domain_d'][0]:.0f} x {r['domain_d'][1]:.0f} d"
-                  for r in rows]
+        labels = [f"{p.split('/')[-1].removesuffix('.nc')}: d/dx {r['d_over_dx']}, "
+                  f"{r['domain_d'][0]:.0f} x {r['domain_d'][1]:.0f} d"
+                  for p, r in zip(a.runs, rows)]
         print("wrote", plot(datasets, labels, a.png))
     print(f"{'run':<40} {'d/dx':>4} {'L x W [d]':>10} {'grains':>6} {'tau*':>6} "
           f"{'q*':>8} {'+-':>7} {'vs ref':>8} {'+-':>6}")
