@@ -99,14 +99,11 @@ LEGENDRE_K = 35.0       # e_wet/e_dry = exp(-K/St), Legendre et al. 2005 (unconf
 
 PRESETS = {
     "tiny": dict(d_over_dx=5, box_d=(5.0, 5.0, 6.0), release_gap_d=1.4, n_sub=50,
-                 travel=0.009, contacts=1, t_end=0.25, collision="bgk",
-                 pressure_reference="surrounding"),
+                 travel=0.009, contacts=1, t_end=0.25, collision="bgk"),
     "compact": dict(d_over_dx=8, box_d=(6.0, 6.0, 7.0), release_gap_d=1.4, n_sub=50,
-                    travel=0.009, contacts=2, t_end=0.4, collision="bgk",
-                 pressure_reference="surrounding"),
+                    travel=0.009, contacts=2, t_end=0.4, collision="bgk"),
     "full": dict(d_over_dx=12, box_d=(8.0, 8.0, 8.0), release_gap_d=1.4, n_sub=50,
-                 travel=0.009, contacts=2, t_end=0.4, collision="bgk",
-                 pressure_reference="surrounding"),
+                 travel=0.009, contacts=2, t_end=0.4, collision="bgk"),
 }
 
 
@@ -216,7 +213,7 @@ def build(preset: str = "tiny", **overrides) -> CoupledModel:
         shape=shape, dx=dx, dt=dt_f, rho=RHO_F, nu=nu,
         walls=tuple(Wall(axis=a, side=s) for a in range(3) for s in ("low", "high")),
         check_every=100, collision=p["collision"],
-        pressure_reference=p["pressure_reference"]))
+        pressure_reference=p.get("pressure_reference", LBMParameters.pressure_reference)))
     model = CoupledModel(dem, lbm, CouplingParameters(n_sub=n_sub))
     model.case = {**p, "dx": dx, "shape": shape, "box_m": box, "dt_fluid": dt_f, "dt_dem": dt,
                   "tau": lbm.tau, "kn": kn, "release": release}

@@ -91,6 +91,7 @@ from discrete.dem import (ContactPair, DEMModel, DEMParameters, Interactions, Ma
                           Particles, PlaneWall)
 from discrete.dem.beds import floor_layer, rain_positions, settle
 from discrete.homogenise import Bins, HomogenisationParameters, ProfileAccumulator
+from discrete.homogenise.series import BLOCKS, batch_means_error, half_difference, window_values
 from discrete.homogenise.surface import bed_surface
 from discrete.lbm import LBMModel, LBMParameters, Wall
 from discrete.simulation import Simulation, load_checkpoint
@@ -393,9 +394,7 @@ def run(preset="tiny", tau_star=DEFAULT_TAU_STAR, group="base", checkpoint=None,
         window = (0.5 * t_end, t_end)
     ds = model.acc.dataset(window=window)
     d = c["diameter"]
-    q = ds["q_star"].values
-    tt = ds["time"].values
-    in_win = (tt >= window[0]) & (tt <= window[1])
+    qw = window_values(ds)
     zb = float(ds.attrs["bed_surface"])
     H = c["box"][2]
     attrs = {
@@ -427,11 +426,10 @@ def run(preset="tiny", tau_star=DEFAULT_TAU_STAR, group="base", checkpoint=None,
         "max_grain_speed_bound": model.max_travel * c["dx"] / c["dt_fluid"],
         "pour_time": c["pour_time"], "pour_wall_time": c["pour_wall_time"],
         "pour_stop": c["pour_stop"],
-        "q_star_mean": float(np.mean(q[in_win])), "q_star_std_window": float(np.std(q[in_win])),
-        "q_star_relative_std": float(np.std(q[in_win]) / abs(np.mean(q[in_win])))
-        if np.mean(q[in_win]) != 0 else float("nan"),
-        "q_star_standard_error": q_star_standard_error(q[in_win])
-        if in_win.sum() >= Q_BLOCKS else float("nan"),
+        "q_star_mean": float(np.mean(qw)), "q_star_std_window": float(np.std(qw)),
+        "q_star_relative_std": float(np.std(qw) / abs(np.mean(qw)))
+        if np.mean(qw) != 0 else float("nan"),
+        "q_star_standard_error": batch_means_error(qw) if qw.size >= BLOCKS else float("nan"),
         "floor": c["floor"],
         "floor_model": ("fixed grain layer (random sequential addition, centres on the floor) over a "
                         "DEM frictional plane half a diameter below; " if c["floor"] == "rough" else
@@ -468,40 +466,6 @@ def _on(ds_c, name, zr):
     return np.interp(zr, zc, ds_c[name].values, left=np.nan, right=np.nan)
 
 
-Q_BLOCKS = 4   # batch means for the standard error of the window-mean q*
-
-
-def window_q_star(ds: xr.Dataset) -> np.ndarray:
-    """The ``q*`` samples of the averaging window."""
-    t = ds["time"].values
-    ok = (t >= float(ds.attrs["averaging_window_start"])) & \
-         (t <= float(ds.attrs["averaging_window_end"]))
-    return ds["q_star"].values[ok]
-
-
-def q_star_standard_error(q, blocks: int = Q_BLOCKS) -> float:
-    """Standard error of the mean of the (correlated) series ``q`` by batch means: the
-    series is cut into ``blocks`` consecutive blocks of equal length (the first samples
-    that do not fill one are dropped) and the error is ``std(block means) / sqrt(blocks)``
-    (``ddof = 1``).  Successive samples of a run are correlated over many samples, so
-    ``std(q) / sqrt(n)`` would understate it."""
-    q = np.asarray(q, float)
-    if int(blocks) != blocks or blocks < 2:
-        raise ValueError(f"blocks = {blocks!r}: must be an integer >= 2")
-    n = q.size // blocks
-    if n < 1:
-        raise ValueError(f"{q.size} samples: need at least blocks = {blocks}")
-    means = q[q.size - n * blocks:].reshape(blocks, n).mean(axis=1)
-    return float(np.std(means, ddof=1) / math.sqrt(blocks))
-
-
-def _half_difference(q) -> float:
-    h = q.size // 2
-    if h < 1 or q.mean() == 0:
-        return float("nan")
-    return float((q[q.size - h:].mean() - q[:h].mean()) / abs(q.mean()))
-
-
 def compare(ds: xr.Dataset, continuum: xr.Dataset | None = None) -> dict:
     """Named errors of the discrete run against the continuum two-phase model.
 
@@ -510,8 +474,8 @@ def compare(ds: xr.Dataset, continuum: xr.Dataset | None = None) -> dict:
     q_star_relative_std
         standard deviation of the discrete ``q*`` series over the window / its mean;
     q_star_relative_standard_error
-        the window mean's standard error by batch means (:func:`q_star_standard_error`,
-        4 blocks) / the mean;
+        the window mean's standard error by batch means
+        (:func:`discrete.homogenise.series.batch_means_error`, 4 blocks) / the mean;
     q_star_half_difference
         (mean of the window's second half - mean of its first half) / the window mean: a
         steady series gives a value within about twice the relative standard error;
@@ -552,12 +516,13 @@ def compare(ds: xr.Dataset, continuum: xr.Dataset | None = None) -> dict:
     uf_err = float(np.sqrt(np.mean((uf_d[ok] - uf_c[ok]) ** 2)) / u_surf)
     qc = float(dc.attrs["q_star"])
     q = float(ds.attrs["q_star_mean"])
+    qw = window_values(ds)
     return {
         "q_star_ratio": q / qc if qc != 0 else float("nan"),
         "q_star_relative_std": float(ds.attrs["q_star_relative_std"]),
-        "q_star_relative_standard_error": q_star_standard_error(window_q_star(ds)) / abs(q)
+        "q_star_relative_standard_error": batch_means_error(qw) / abs(q)
         if q != 0 else float("nan"),
-        "q_star_half_difference": _half_difference(window_q_star(ds)),
+        "q_star_half_difference": half_difference(qw),
         "phi_error": phi_err,
         "u_s_error": us_err,
         "u_f_error": uf_err,

@@ -3,7 +3,7 @@ domain size, side by side: ``python -m validation.studies.arbitration REF.nc OTH
 
 For each run (a dataset written by :func:`validation.cases.wwf_bedload.run`) it prints the
 lattice, domain and grain count, the window-mean ``q*`` with its batch-means standard error
-(:func:`~validation.cases.wwf_bedload.q_star_standard_error`), and the relative difference
+(:func:`~discrete.homogenise.series.batch_means_error`), and the relative difference
 from the first run with the standard error of that difference (the two errors combined as
 independent).  The acceptance asks for a difference under 20 %; whether a measured
 difference is resolved at all is told by its error.
@@ -15,17 +15,17 @@ import math
 
 import xarray as xr
 
-from validation.cases import wwf_bedload as W
+from discrete.homogenise.series import batch_means_error, window_values
 
 
 def summary(ds: xr.Dataset) -> dict:
-    q = W.window_q_star(ds)
+    q = window_values(ds)
     return {"d_over_dx": int(ds.attrs["d_over_dx"]),
             "domain_d": (float(ds.attrs["domain_length_over_d"]),
                          float(ds.attrs["domain_width_over_d"])),
             "n_grains": int(ds.attrs["n_grains"]), "tau_star": float(ds.attrs["tau_star"]),
             "tau_star_realised": float(ds.attrs["tau_star_realised"]),
-            "q_star": float(q.mean()), "q_star_error": W.q_star_standard_error(q),
+            "q_star": float(q.mean()), "q_star_error": batch_means_error(q),
             "window": (float(ds.attrs["averaging_window_start"]),
                        float(ds.attrs["averaging_window_end"]))}
 
@@ -52,7 +52,7 @@ def plot(datasets, labels, path):
         line, = ax[0].plot(ds["time"].values, ds["q_star"].values, lw=1, label=lab)
         t0, t1 = (float(ds.attrs["averaging_window_start"]),
                   float(ds.attrs["averaging_window_end"]))
-        ax[0].hlines(W.window_q_star(ds).mean(), t0, t1, color=line.get_color(), lw=2.5)
+        ax[0].hlines(window_values(ds).mean(), t0, t1, color=line.get_color(), lw=2.5)
         for a, var in zip(ax[1:], ("phi", "u_s", "u_f")):
             a.plot(ds[var].values, zr, color=line.get_color(), lw=1.2)
     ax[0].set(xlabel="t [s]", ylabel="q* (thick: window mean)")
