@@ -412,7 +412,7 @@ def run(preset="tiny", tau_star=DEFAULT_TAU_STAR, group="base", checkpoint=None,
         "d_over_dx": c["d_over_dx"], "dx": c["dx"], "lattice_shape": np.asarray(c["shape"]),
         "dt_fluid": c["dt_fluid"], "dt_dem": c["dt_dem"], "n_sub": c["n_sub"],
         "tau": c["tau"], "collision": c["collision"],
-        "pressure_reference": c["pressure_reference"], "smagorinsky": C_SMAGORINSKY,
+        "pressure_reference": c["pressure_reference"], "smagorinsky": c["smagorinsky"],
         "mass_correction_every": model.coupled.params.mass_correction_every,
         "fluid_density_added_relative": model.coupled.density_added
         / model.coupled.density_target,
