@@ -21,7 +21,10 @@ One coupled step, in this fixed order (the DEM state is at ``t_n`` on entry):
 3. *average*: the DEM load is ``(F_n + F_{n-1}) / 2`` (and the same for torques; before
    the first fluid step ``F_{-1} = 0``, so each step's impulse is delivered half at once
    and half one step later and no momentum is lost), plus the buoyancy
-   ``-rho_f V (g_dem - g_fluid)``;
+   ``-rho_f V (g_dem - g_fluid)``; the averaged hydrodynamic part is kept as
+   ``load_force``/``load_torque`` (all spheres, fixed ones too): in the pores of a bed the
+   single-step force carries a period-2 oscillation up to 60 times its mean (the bottom
+   layer of the compact bed), which the average removes, so samples use it;
 4. *load*: the loads replace the previous ones in ``external_force``/``external_torque`` and
    in the stored step forces, so every DEM step of the interval (the first half-kick too)
    sees the new load and the interval's impulse is exactly ``load * dt_f``;
@@ -101,6 +104,8 @@ class CoupledModel:
         self.reference = np.zeros((n, 6))
         self.prev_force = np.zeros((n, 3))
         self.prev_torque = np.zeros((n, 3))
+        self.load_force = np.zeros((n, 3))     # the two-step average the DEM applies
+        self.load_torque = np.zeros((n, 3))
         self.mapped = False
         #: mean fluid density (lattice units) the mass correction holds, and the density it
         #: has added so far (a diagnostic of the moving boundaries' mass change)
@@ -282,6 +287,7 @@ class CoupledModel:
             fa, ta = F, T
         self.prev_force = F.copy()
         self.prev_torque = T.copy()
+        self.load_force, self.load_torque = fa.copy(), ta.copy()
         fb, tb = self.buoyancy()
         ext_f = np.where(self.mobile[:, None], fa + fb, 0.0)
         ext_t = np.where(self.mobile[:, None], ta + tb, 0.0)

@@ -8,7 +8,15 @@ granular stress, and its level in the weakly compressible LBM is set by the dens
 times ``rho c_s^2 (dx/dt)^2``), the hydrodynamic forces and the fluid field go into a
 :class:`discrete.homogenise.ProfileAccumulator`.  The snapshot sums and the run's ``setup``
 (e.g. the poured bed) are part of the checkpointed state, so a resumed run averages exactly
-as an uninterrupted one.  Used by the bed cases of :mod:`validation.cases`.
+as an uninterrupted one.
+
+The fluid loads of a sample are two-step averages, as the DEM applies them: the force is
+the coupler's ``load_force`` (``(F_n + F_{n-1})/2``) and the traction moment the mean of the
+sample step's and the step before's.  A single fluid step's loads carry a period-2
+oscillation in the bed's pores (at the bottom of the compact bed 60 times the mean force,
+at the surface as large as the mean), and a sampling interval of an even number of steps
+would pick one phase of it; the fluid velocity and stress oscillate by under 1 % and are
+taken at the sample step.  Used by the bed cases of :mod:`validation.cases`.
 """
 from __future__ import annotations
 
@@ -36,6 +44,7 @@ class SampledRun:
         self.sample_every = int(sample_every)
         self.travel_warnings = 0
         self.max_travel = 0.0
+        self._traction_prev = None     # the step before a sample's traction moment
 
     @property
     def time(self):
@@ -55,8 +64,16 @@ class SampledRun:
             self.coupled.step()
         self.travel_warnings += len(caught)
         self.max_travel = max(self.max_travel, self.coupled.last_travel)
-        if self.coupled.iteration % self.sample_every == 0:
+        it = self.coupled.iteration
+        if it % self.sample_every == 0:
             self.sample()
+        if (it + 1) % self.sample_every == 0:
+            self._traction_prev = self._traction()
+
+    def _traction(self) -> np.ndarray:
+        """The deviatoric fluid-traction moment of every sphere at this fluid step."""
+        M = self.coupled.lbm.sphere_traction_moment
+        return M - np.trace(M, axis1=1, axis2=2)[:, None, None] / 3.0 * np.eye(3)
 
     def sample(self):
         c = self.coupled
@@ -66,11 +83,13 @@ class SampledRun:
         u = np.where(mask[None], u, 0.0)
         fl = FluidField(velocity=u, mask=mask, spacing=c.dx,
                         origin=(0.5 * c.dx, 0.5 * c.dx, 0.5 * c.dx))
-        M = lbm.sphere_traction_moment
-        M = M - np.trace(M, axis1=1, axis2=2)[:, None, None] / 3.0 * np.eye(3)
+        M = self._traction()
+        if self._traction_prev is not None:
+            M = 0.5 * (M + self._traction_prev)
+        self._traction_prev = None
         self.acc.add(c.time, x=dem.x, v=dem.v, radius=dem.radius, mass=dem.mass,
                      contacts=dem.contact_list(), traction_moment=M,
-                     fluid_force=c.hydro_force, fluid=fl)
+                     fluid_force=c.load_force, fluid=fl)
 
     # state: coupled + setup + snapshot sums stacked over snapshots
     def get_state(self) -> dict:
@@ -78,6 +97,8 @@ class SampledRun:
         s.update({f"run_setup_{k}": np.asarray(v) for k, v in self.setup.items()})
         s["run_travel_warnings"] = self.travel_warnings
         s["run_max_travel"] = self.max_travel
+        if self._traction_prev is not None:
+            s["run_traction_prev"] = self._traction_prev
         snaps = self.acc.snapshots
         s["run_n_snap"] = len(snaps)
         if snaps:
@@ -97,6 +118,8 @@ class SampledRun:
         self.travel_warnings = int(state["run_travel_warnings"])
         # checkpoints written before this diagnostic existed: the max since the resume
         self.max_travel = float(state.get("run_max_travel", 0.0))
+        prev = state.get("run_traction_prev")
+        self._traction_prev = None if prev is None else np.array(prev)
         from discrete.homogenise.accumulator import _Snapshot
         n = int(state["run_n_snap"])
         snaps = []

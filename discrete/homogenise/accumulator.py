@@ -14,6 +14,9 @@ not grow with the number of grains) and builds, over an averaging window:
 - ``u_f``: ``sum_t sum u / sum_t (fluid nodes)``;
 - ``drag_coefficient`` and ``particle_reynolds``: :func:`~discrete.homogenise.drag.layer_drag`
   applied to the time-mean force sums, ``phi`` and the time-mean slip;
+- ``drag_force``: ``f_d = -sum_i w F_x,i / V_bin`` (time mean), the downstream momentum the
+  grains give the fluid per unit volume (the sign of the continuum's ``f_d``: the grains
+  feel ``-f_d``), the forcing of the NGF creep mode (``continuum.ngf.creep``);
 - ``q_star``: the per-snapshot series over all snapshots (dim ``time``); its mean and
   population standard deviation (``ddof = 0``) over the window are the global attributes
   ``q_star`` and ``q_star_std``.
@@ -179,6 +182,8 @@ class ProfileAccumulator:
         if has_m:
             data.update(tau_s_fluid=traction[:, 0, 2], p_p_fluid=-traction[:, 2, 2],
                         rotation_stress=skew(traction))
+        if has_f:
+            data["drag_force"] = -mean(lambda s: s.force) / vb
         if has_fl:
             fnodes = sum(s.fluid.fluid_nodes for s in snaps)
             vsum = sum(s.fluid.velocity_sum for s in snaps)
@@ -234,6 +239,8 @@ _EXTRA = {
     "p_p_kinetic": ("Pa", "kinetic part of the granular pressure -sigma_zz"),
     "p_p_fluid": ("Pa", "fluid-traction part of the granular pressure -sigma_zz"),
     "tau_f_viscous": ("Pa", "molecular viscous part of the fluid shear stress"),
+    "drag_force": ("N m-3", "downstream momentum exchange from the grains to the fluid per "
+                   "unit volume, f_d = -(fluid force on the grains) / volume"),
     "tau_f_eddy": ("Pa", "eddy-viscous part of the fluid shear stress"),
     "tau_f_reynolds": ("Pa", "Reynolds (turbulent + dispersive) part of the fluid shear stress"),
 }

@@ -75,7 +75,7 @@ class Bins:
         w = np.asarray(weights, float)
         if w.ndim == 1:
             return np.bincount(ov.bin, weights=w, minlength=self.n)
-        flat = w.reshape(w.shape[0], -1)
+        flat = w.reshape(w.shape[0], int(np.prod(w.shape[1:])))   # also with no entries
         out = np.stack([np.bincount(ov.bin, weights=flat[:, k], minlength=self.n)
                         for k in range(flat.shape[1])], axis=-1)
         return out.reshape((self.n,) + w.shape[1:])

@@ -88,6 +88,8 @@ def test_tiny_dataset_names_and_grain_count(tiny):
               "domain_width", "q_star", "q_star_std", "bed_surface", "water_depth"):
         assert k in a, k
     assert a["d_over_dx"] == 4
+    assert a["smagorinsky"] * a["dx"] == pytest.approx(W.SMAGORINSKY_LENGTH, rel=1e-12)
+    assert a["smagorinsky_length"] == pytest.approx(W.SMAGORINSKY_LENGTH, rel=1e-12)
     # grain count conserved: the column integral of phi is the grains' volume
     vol = np.sum(tiny["phi"].values * np.diff(a["bin_edges"])) * a["domain_length"] \
         * a["domain_width"]
@@ -163,6 +165,24 @@ def test_reference_speed_sets_the_fluid_step(bed):
     assert b["tau"] - 0.5 == pytest.approx(2.0 * (a["tau"] - 0.5), rel=1e-9)
 
 
+def test_les_filter_is_a_fixed_length_unless_c_s_is_given(bed):
+    """C_s dx = 0.27 x 0.5 mm at every resolution by default (spec section 2); an explicit
+    ``smagorinsky`` fixes C_s; both are recorded; a length not below dx is refused."""
+    a = W.build("tiny", bed=bed).case
+    b = W.build("tiny", bed=bed, d_over_dx=5).case
+    for c in (a, b):
+        assert c["smagorinsky"] * c["dx"] == pytest.approx(0.27 * 0.5e-3, rel=1e-12)
+    assert a["smagorinsky"] == pytest.approx(0.27 * 0.5e-3 / (D / 4), rel=1e-12)
+    fixed = W.build("tiny", bed=bed, smagorinsky=0.2).case
+    assert fixed["smagorinsky"] == 0.2 and fixed["smagorinsky_length"] == pytest.approx(
+        0.2 * D / 4, rel=1e-12)
+    assert W.smagorinsky_constant(W.parameters("full"), D / 10) == pytest.approx(0.27)
+    with pytest.raises(ValueError, match="smagorinsky_length = 0.002 m: must be below"):
+        W.build("tiny", bed=bed, smagorinsky_length=2e-3)
+    with pytest.raises(ValueError, match="smagorinsky = 1.5: must be None"):
+        W.parameters("tiny", smagorinsky=1.5)
+
+
 def test_grains_stay_within_the_travel_limit(tiny):
     a = tiny.attrs
     assert 0 < a["max_travel_dx"] < 0.02
@@ -205,3 +225,21 @@ def test_rough_floor_bed_rests_on_fixed_grains_and_resumes(tmp_path):
     assert near.any() and np.nanmin(phi[near]) > 0.2
     assert straight.attrs["floor"] == "rough"
 
+
+
+def test_creep_case_runs_on_the_tiny_bed(tiny, tmp_path):
+    """The creep case's whole chain on the tiny run (0.04 s hardly creeps above the noise,
+    so its errors are NaN unless a window of MIN_WINDOW diameters or more was found)."""
+    from validation.cases import creep
+    ds = creep.run("tiny", source=tiny)
+    for name in ("u_s", "u_s_ngf", "mu", "phi"):
+        assert name in ds and ds[name].attrs["units"]
+    a = ds.attrs
+    assert a["top_elevation"] == pytest.approx(tiny.attrs["bed_surface"] - D, rel=1e-12)
+    assert np.all(ds["z"].values <= a["top_elevation"])
+    assert a["noise_level"] > 0 and a["fluidity_top"] > 0
+    err = creep.compare(ds)
+    assert set(err) >= {"decay_length_error", "u_s_log_rms_error", "creep_window_diameters"}
+    assert np.isnan(err["decay_length_error"]) == (err["creep_window_diameters"] < creep.MIN_WINDOW)
+    assert np.all(np.isfinite(ds["u_s_ngf"].values)) and np.all(ds["u_s_ngf"].values >= 0)
+    creep.plot(ds, tmp_path / "creep.png")

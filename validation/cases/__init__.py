@@ -14,4 +14,5 @@ CASES = {
     "rotating_sphere": "validation.cases.rotating_sphere",
     "bouncing": "validation.cases.bouncing",
     "wwf_bedload": "validation.cases.wwf_bedload",
+    "creep": "validation.cases.creep",
 }

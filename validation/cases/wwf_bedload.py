@@ -34,8 +34,11 @@ Set-up (bed-aligned frame: ``x`` downstream, ``y`` span, ``z`` bed-normal up)
   "flume"): bed-normal hydrostatics are right, and there is no along-slope buoyancy
   (uniform open channel: no along-slope pressure gradient).  The mixture's along-slope
   weight is carried by the floor (grain contacts + fluid wall friction).
-* Fluid: water (``rho_f = 1000``, ``eta = 1e-3``), D3Q19 TRT (magic 3/16) with Smagorinsky
-  ``C_s = 0.27`` (the spec's flume value), no-slip floor, free-slip top.  Initial velocity:
+* Fluid: water (``rho_f = 1000``, ``eta = 1e-3``), D3Q19 BGK with Smagorinsky LES at a
+  fixed filter length ``C_s dx = 0.135 mm`` (the spec's flume value ``C_s = 0.27`` at
+  ``dx = 0.5 mm``, so ``C_s = 0.27`` at the full preset's ``d/10`` and 0.162 at the compact
+  ``d/6``; the override ``smagorinsky`` fixes ``C_s`` instead), no-slip floor, free-slip top.
+  Initial velocity:
   the rough-wall log law ``u = (u_*/kappa) ln(1 + (z - z_b)/z_0)``, ``z_0 = d/30``,
   ``u_* = sqrt(g S H)``, zero below the bed surface; grains start at rest.  (Not the
   continuum's profile, so a short run is not biased towards the comparison target.)
@@ -103,6 +106,9 @@ KN = 20000.0            # N m-1 (spec section 1, thesis)
 KT = 5714.0             # N m-1
 KAPPA = 0.41
 C_SMAGORINSKY = 0.27    # spec section 2 (flume calibration at dx = 0.5 mm)
+DX_SMAGORINSKY = 0.5e-3  # m, the lattice spacing of that calibration
+#: the Smagorinsky length C_s dx of the calibration [m]: held fixed at every resolution
+SMAGORINSKY_LENGTH = C_SMAGORINSKY * DX_SMAGORINSKY
 U_REF_OVER_U_STAR = 12.0
 PHI_POUR = 0.6          # packing used only to turn a bed height into a grain count
 
@@ -126,8 +132,10 @@ PRESETS = {
     "full": dict(lx=24, ly=8, n_grains=2884, d_over_dx=10, t_end=30.0, sample_every=None,
                  pour_time=1.0, travel=0.012, seed=6),
 }
-#: fluid-solver options (overridable): collision, TRT magic parameter, Smagorinsky constant
-FLUID_OPTIONS = dict(collision="bgk", magic=3.0 / 16.0, smagorinsky=C_SMAGORINSKY,
+#: fluid-solver options (overridable): collision, TRT magic parameter, the LES filter as a
+#: fixed Smagorinsky length [m] (``smagorinsky = None``) or a fixed constant ``C_s``
+FLUID_OPTIONS = dict(collision="bgk", magic=3.0 / 16.0, smagorinsky=None,
+                     smagorinsky_length=SMAGORINSKY_LENGTH,
                      perturbation=0.0, pressure_reference="surrounding",
                      u_ref_over_u_star=U_REF_OVER_U_STAR)
 #: bed options (overridable): the DEM floor under the poured bed
@@ -164,7 +172,8 @@ def parameters(preset="tiny", group="base", tau_star=DEFAULT_TAU_STAR, **overrid
               "d_over_dx": (3, 40), "t_end": (1e-6, 1e4), "pour_time": (1e-3, 100.0),
               "travel": (1e-4, 0.02), "slope": (1e-4, 0.2), "diameter": (1e-4, 0.1),
               "rho_s": (1001.0, 2e4), "friction": (0.0, 2.0), "restitution": (0.01, 0.99),
-              "perturbation": (0.0, 0.5), "u_ref_over_u_star": (1.0, 50.0)}
+              "perturbation": (0.0, 0.5), "u_ref_over_u_star": (1.0, 50.0),
+              "smagorinsky_length": (0.0, 0.01)}
     for k, (a, b) in checks.items():
         v = p[k]
         if not (isinstance(v, (int, float)) and math.isfinite(v) and a <= v <= b):
@@ -172,6 +181,10 @@ def parameters(preset="tiny", group="base", tau_star=DEFAULT_TAU_STAR, **overrid
     if p["sample_every"] is not None and (int(p["sample_every"]) != p["sample_every"]
                                           or p["sample_every"] < 1):
         raise ValueError(f"sample_every = {p['sample_every']!r}: must be None or an integer >= 1")
+    c_s = p["smagorinsky"]
+    if c_s is not None and not (isinstance(c_s, (int, float)) and 0.0 <= c_s < 1.0):
+        raise ValueError(f"smagorinsky = {c_s!r}: must be None (use smagorinsky_length) "
+                         "or in [0, 1)")
     _check_choice("floor", p["floor"], FLOORS)
     p.update(preset=preset, group=group, tau_star=float(tau_star))
     return p
@@ -201,6 +214,22 @@ def water_depth(tau_star, *, slope, diameter, rho_s, rho_f=RHO_F, g=G) -> float:
 def realised_shields(depth, *, slope, diameter, rho_s, rho_f=RHO_F, g=G) -> float:
     tau_b = wide_channel_shear_stress(depth=depth, slope=slope, rho_f=rho_f, g=g)
     return float(shields_number(tau_b, d=diameter, rho_s=rho_s, rho_f=rho_f, g=g))
+
+
+def smagorinsky_constant(p, dx) -> float:
+    """``C_s`` of the run: the override ``smagorinsky`` when given, else
+    ``smagorinsky_length / dx``, so that the LES filter ``C_s dx`` is the same physical length
+    at every resolution (spec section 2: ``C_s = 0.27`` at ``dx = 0.5 mm``; the full preset's
+    ``d/10`` of a 5 mm grain is that spacing).  At a fixed ``C_s`` the eddy viscosity
+    ``(C_s dx)^2 |S|`` changes with the lattice, and the compact runs' ``q*`` with it
+    (docs/wwf_bedload.md, "The LES filter")."""
+    if p["smagorinsky"] is not None:
+        return float(p["smagorinsky"])
+    c_s = p["smagorinsky_length"] / dx
+    if not c_s < 1.0:
+        raise ValueError(f"smagorinsky_length = {p['smagorinsky_length']!r} m: must be below "
+                         f"the lattice spacing dx = {dx:.4g} m (C_s = {c_s:.3g} must be < 1)")
+    return c_s
 
 
 def _interactions(p) -> Interactions:
@@ -330,9 +359,10 @@ def build(preset="tiny", tau_star=DEFAULT_TAU_STAR, group="base", *, bed: dict |
                                  periodic=(True, True, False), gravity=g_dem, skin=0.1 * d),
                    walls=(PlaneWall(point=(0, 0, plane), normal=(0, 0, 1), material="floor"),
                           PlaneWall(point=(0, 0, H), normal=(0, 0, -1), material="lid")))
+    c_s = smagorinsky_constant(p, dx)
     lbm = LBMModel(LBMParameters(
         shape=(nx, ny, nz), dx=dx, dt=dt_f, rho=RHO_F, nu=ETA / RHO_F,
-        smagorinsky=p["smagorinsky"], gravity=(G * math.sin(th), 0.0, 0.0),
+        smagorinsky=c_s, gravity=(G * math.sin(th), 0.0, 0.0),
         walls=(Wall(axis=2, side="low", kind="no_slip"), Wall(axis=2, side="high",
                                                              kind="free_slip")),
         collision=p["collision"], magic=p["magic"], check_every=50,
@@ -354,7 +384,8 @@ def build(preset="tiny", tau_star=DEFAULT_TAU_STAR, group="base", *, bed: dict |
              "pour_time": bed.get("pour_time", np.nan),
              "pour_wall_time": bed.get("pour_wall_time", np.nan)}
     run_ = SampledRun(coupled, acc, setup, every)
-    run_.case = {**p, "dx": dx, "shape": (nx, ny, nz), "box": (lx, ly, H), "depth": depth,
+    run_.case = {**p, "smagorinsky": c_s, "smagorinsky_length": c_s * dx,
+                 "dx": dx, "shape": (nx, ny, nz), "box": (lx, ly, H), "depth": depth,
                  "bed_surface_settled": z_b, "shift": shift, "theta": th, "u_star": u_star,
                  "u_ref": u_ref, "dt_fluid": dt_f, "dt_dem": dt, "n_sub": n_sub,
                  "tau": lbm.tau, "n_steps": n_steps, "sample_every_used": every,
@@ -413,6 +444,7 @@ def run(preset="tiny", tau_star=DEFAULT_TAU_STAR, group="base", checkpoint=None,
         "dt_fluid": c["dt_fluid"], "dt_dem": c["dt_dem"], "n_sub": c["n_sub"],
         "tau": c["tau"], "collision": c["collision"],
         "pressure_reference": c["pressure_reference"], "smagorinsky": c["smagorinsky"],
+        "smagorinsky_length": c["smagorinsky_length"],
         "mass_correction_every": model.coupled.params.mass_correction_every,
         "fluid_density_added_relative": model.coupled.density_added
         / model.coupled.density_target,

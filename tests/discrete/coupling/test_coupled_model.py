@@ -31,6 +31,7 @@ def test_force_is_mean_of_current_and_previous_fluid_steps():
         F = m.hydro_force[0]
         applied, _ = m.applied_load()
         np.testing.assert_allclose(applied[0], 0.5 * (F + prev), rtol=1e-13, atol=0)
+        np.testing.assert_allclose(m.load_force[0], 0.5 * (F + prev), rtol=1e-13, atol=0)
         # the load acts over the whole interval: dv = load dt_f / m (no other force here)
         np.testing.assert_allclose(m.dem.v[0] - v0, applied[0] * m.dt / mass, rtol=1e-9,
                                    atol=1e-18)

@@ -77,6 +77,10 @@ def test_drag_coefficient_recovers_the_closure():
     assert np.isclose(ds.drag_coefficient.values[1], F_true, rtol=1e-12)
     assert np.isclose(ds.particle_reynolds.values[1], re, rtol=1e-12)
     assert np.isnan(ds.drag_coefficient.values[[0, 2, 3]]).all()   # phi == 0 there
+    # f_d: the grains' fluid force per unit volume, with the solid-to-fluid sign
+    assert np.isclose(ds.drag_force.values[1], -force[:, 0].sum() / (p.area * D), rtol=1e-13)
+    assert (ds.drag_force.values[[0, 2, 3]] == 0).all()
+    assert ds.drag_force.attrs["units"] == "N m-3"
     assert (ds.phi.values[[0, 2, 3]] == 0).all()
 
 

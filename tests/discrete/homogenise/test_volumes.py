@@ -133,3 +133,16 @@ def test_uniform_bins_reach_z_max():
     b = Bins.uniform(0.0, 1.0, 0.3)
     np.testing.assert_allclose(b.edges, [0.0, 0.3, 0.6, 0.9, 1.2])
     assert Bins.uniform(0.0, 1.0, 0.25).n == 4
+
+
+def test_bin_sums_of_no_entries_are_zero_with_their_trailing_shape():
+    """A snapshot without contacts (a lone sphere) sums an empty set of 3 x 3 tensors."""
+    from discrete.homogenise.bins import Overlaps
+    b = Bins(np.linspace(0.0, 1.0, 5))
+    none = Overlaps(item=np.zeros(0, int), bin=np.zeros(0, int), amount=np.zeros(0))
+    out = b.sum(none, np.zeros((0, 3, 3)))
+    assert out.shape == (4, 3, 3) and not out.any()
+    some = Overlaps(item=np.array([0, 0]), bin=np.array([1, 3]), amount=np.array([0.5, 0.5]))
+    w = np.arange(18.0).reshape(2, 3, 3)
+    out = b.sum(some, w)
+    assert np.array_equal(out[1], w[0]) and np.array_equal(out[3], w[1]) and not out[[0, 2]].any()
