@@ -15,4 +15,5 @@ CASES = {
     "bouncing": "validation.cases.bouncing",
     "wwf_bedload": "validation.cases.wwf_bedload",
     "creep": "validation.cases.creep",
+    "narrow_flume": "validation.cases.narrow_flume",
 }

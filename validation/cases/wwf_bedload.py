@@ -138,9 +138,12 @@ FLUID_OPTIONS = dict(collision="bgk", magic=3.0 / 16.0, smagorinsky=None,
                      smagorinsky_length=SMAGORINSKY_LENGTH,
                      perturbation=0.0, pressure_reference="surrounding",
                      u_ref_over_u_star=U_REF_OVER_U_STAR)
-#: bed options (overridable): the DEM floor under the poured bed
-BED_OPTIONS = dict(floor="flat")
+#: bed options (overridable): the DEM floor under the poured bed; the span-wise sides
+#: (periodic, or frictional DEM walls with Navier-slip fluid walls: the narrow flume)
+BED_OPTIONS = dict(floor="flat", sides="periodic")
 FLOORS = ("flat", "rough")
+SIDES = ("periodic", "navier_slip")
+SIDE_FRICTION = 0.45    # grain-side wall friction (spec section 1, thesis)
 DEFAULT_TAU_STAR = 0.1
 TAU_STAR_RANGE = (0.01, 2.0)
 #: comparison layers, in grain diameters relative to the bed surface
@@ -186,6 +189,7 @@ def parameters(preset="tiny", group="base", tau_star=DEFAULT_TAU_STAR, **overrid
         raise ValueError(f"smagorinsky = {c_s!r}: must be None (use smagorinsky_length) "
                          "or in [0, 1)")
     _check_choice("floor", p["floor"], FLOORS)
+    _check_choice("sides", p["sides"], SIDES)
     p.update(preset=preset, group=group, tau_star=float(tau_star))
     return p
 
@@ -236,8 +240,12 @@ def _interactions(p) -> Interactions:
     cp = ContactPair(kn=KN, kt=KT, restitution=p["restitution"], friction=p["friction"])
     return Interactions(materials=(Material(name="grain", density=p["rho_s"]),
                                    Material(name="floor", density=p["rho_s"]),
-                                   Material(name="lid", density=p["rho_s"])),
+                                   Material(name="lid", density=p["rho_s"]),
+                                   Material(name="side", density=p["rho_s"])),
                         pairs={("grain", "grain"): cp, ("grain", "floor"): cp,
+                               ("grain", "side"): ContactPair(kn=KN, kt=KT,
+                                                              restitution=p["restitution"],
+                                                              friction=SIDE_FRICTION),
                                ("grain", "lid"): ContactPair(kn=KN, kt=KT, restitution=0.5,
                                                              friction=0.0)})
 
@@ -256,6 +264,20 @@ def _contact_time(p, dt_probe=1e-7) -> float:
 def _gravity(slope):
     th = math.atan(slope)
     return (G * math.sin(th), 0.0, -G * math.cos(th)), th
+
+
+def _side_walls(p, ly) -> tuple:
+    """The DEM side walls (none when the sides are periodic)."""
+    if p.get("sides", "periodic") == "periodic":
+        return ()
+    return (PlaneWall(point=(0, 0, 0), normal=(0, 1, 0), material="side"),
+            PlaneWall(point=(0, ly, 0), normal=(0, -1, 0), material="side"))
+
+
+def _fluid_side_walls(p) -> tuple:
+    if p.get("sides", "periodic") == "periodic":
+        return ()
+    return (Wall(axis=1, side="low", kind=p["sides"]), Wall(axis=1, side="high", kind=p["sides"]))
 
 
 def pour_bed(p, *, progress=False) -> dict:
@@ -280,9 +302,10 @@ def pour_bed(p, *, progress=False) -> dict:
     plane = -0.5 * d if rough else 0.0
     model = DEMModel(part, _interactions(p),
                      DEMParameters(dt=dt, box_lo=(0.0, 0.0, -d), box_hi=(lx, ly, top),
-                                   periodic=(True, True, False), gravity=(0.0, 0.0, -g_b),
-                                   skin=0.1 * d),
-                     walls=(PlaneWall(point=(0, 0, plane), normal=(0, 0, 1), material="floor"),))
+                                   periodic=(True, p["sides"] == "periodic", False),
+                                   gravity=(0.0, 0.0, -g_b), skin=0.1 * d),
+                     walls=(PlaneWall(point=(0, 0, plane), normal=(0, 0, 1), material="floor"),)
+                     + _side_walls(p, ly))
     wall = _time.perf_counter()
     sim = settle(model, tolerance=1e-7, check_every=200, min_time=0.05,
                  max_time=p["pour_time"], progress=progress)
@@ -356,15 +379,18 @@ def build(preset="tiny", tau_star=DEFAULT_TAU_STAR, group="base", *, bed: dict |
     H = nz * dx
     dem = DEMModel(part, _interactions(p),
                    DEMParameters(dt=dt, box_lo=(0.0, 0.0, plane - d), box_hi=(lx, ly, H + d),
-                                 periodic=(True, True, False), gravity=g_dem, skin=0.1 * d),
+                                 periodic=(True, p["sides"] == "periodic", False),
+                                 gravity=g_dem, skin=0.1 * d),
                    walls=(PlaneWall(point=(0, 0, plane), normal=(0, 0, 1), material="floor"),
-                          PlaneWall(point=(0, 0, H), normal=(0, 0, -1), material="lid")))
+                          PlaneWall(point=(0, 0, H), normal=(0, 0, -1), material="lid"))
+                   + _side_walls(p, ly))
     c_s = smagorinsky_constant(p, dx)
     lbm = LBMModel(LBMParameters(
         shape=(nx, ny, nz), dx=dx, dt=dt_f, rho=RHO_F, nu=ETA / RHO_F,
         smagorinsky=c_s, gravity=(G * math.sin(th), 0.0, 0.0),
         walls=(Wall(axis=2, side="low", kind="no_slip"), Wall(axis=2, side="high",
-                                                             kind="free_slip")),
+                                                             kind="free_slip"))
+        + _fluid_side_walls(p),
         collision=p["collision"], magic=p["magic"], check_every=50,
         pressure_reference=p["pressure_reference"]))
     zc = (np.arange(nz) + 0.5) * dx
@@ -467,6 +493,10 @@ def run(preset="tiny", tau_star=DEFAULT_TAU_STAR, group="base", checkpoint=None,
                         "DEM frictional plane half a diameter below; " if c["floor"] == "rough" else
                         "DEM frictional plane (grain-grain contact law); ") + "LBM no-slip wall at z = 0",
         "top": "LBM free-slip wall; DEM frictionless lid at the same height",
+        "sides": c["sides"],
+        "sides_model": "periodic" if c["sides"] == "periodic" else (
+            f"DEM frictional planes at y = 0 and y = W (friction {SIDE_FRICTION}); LBM "
+            f"{c['sides']} walls"),
         "initial_fluid": "log law u_*/kappa ln(1 + (z - z_b)/(d/30)) above the settled bed",
         "pour": "dry, buoyant bed-normal gravity, DEM alone",
     }

@@ -4,7 +4,9 @@
 Rebuilds the coupled model of the checkpoint (compact preset, ``tau*`` and floor given on
 the command line), restores it, runs ``N`` fluid steps and prints, for the grains of the
 surface layer (centre above the settled surface minus d/2) and for all free grains, the
-hydrodynamic force per grain over the submerged weight ``W'`` (mean, spread, percentiles).
+hydrodynamic load per grain (the two-step average the DEM applies, ``load_force``: the
+single step's force also carries the pores' period-2 oscillation) over the submerged weight
+``W'`` (mean, spread, percentiles).
 For comparison: a bed shear stress carried entirely by the surface grains would give
 ``F_x / W' ~ tau* d^2 / V = 6 tau* / pi``.
 """
@@ -35,8 +37,8 @@ def surface_loads(checkpoint, preset="compact", tau_star=0.12, steps=200, **over
     for _ in range(int(steps)):
         m.step()
         top = free & (dem.x[:, 2] > p["bed_surface_settled"] - 0.5 * d)
-        top_f.append(c.hydro_force[top] / w_sub)
-        all_f.append(c.hydro_force[free] / w_sub)
+        top_f.append(c.load_force[top] / w_sub)
+        all_f.append(c.load_force[free] / w_sub)
     return np.concatenate(top_f), np.concatenate(all_f), 6 * tau_star / math.pi
 
 
@@ -46,7 +48,8 @@ def main(argv=None):
     ap.add_argument("--tau-star", type=float, default=0.12)
     ap.add_argument("--floor", default="flat", choices=W.FLOORS)
     ap.add_argument("--steps", type=int, default=200)
-    ap.add_argument("--pressure-reference", default="absolute", help="LBM pressure reference (absolute, surrounding)")
+    ap.add_argument("--pressure-reference", default="surrounding",
+                    help="LBM pressure reference (surrounding, the default; absolute)")
     a = ap.parse_args(argv)
     top, every, scale = surface_loads(a.checkpoint, tau_star=a.tau_star, steps=a.steps, floor=a.floor,
                                       pressure_reference=a.pressure_reference)
