@@ -93,3 +93,18 @@ def test_plot_writes_png(tmp_path):
     ds = C.creep_comparison(synthetic(), top_below_surface=1.0)
     C.plot(ds, tmp_path / "creep.png")
     assert (tmp_path / "creep.png").stat().st_size > 1000
+
+
+def test_noise_on_a_rough_floor_skips_the_fixed_grains():
+    """Fixed floor grains (u_s = 0) would hide the rattle of the free grains above them."""
+    ds = synthetic(noise=1e-7)
+    z = ds.z.values
+    fixed = z < D
+    ds = ds.assign(u_s=("z", np.where(fixed, 0.0, ds.u_s.values)))
+    flat = C.creep_comparison(ds, top_below_surface=1.0).attrs["noise_level"]
+    rough = C.creep_comparison(ds.assign_attrs(floor="rough"),
+                               top_below_surface=1.0).attrs["noise_level"]
+    assert rough > flat
+    lowest = z[0] + D                              # the first free grains' bins
+    free = (z >= lowest) & (z <= lowest + C.NOISE_LAYER * D)
+    assert rough == pytest.approx(float(np.sqrt(np.mean(ds.u_s.values[free] ** 2))), rel=1e-12)

@@ -243,3 +243,26 @@ def test_creep_case_runs_on_the_tiny_bed(tiny, tmp_path):
     assert np.isnan(err["decay_length_error"]) == (err["creep_window_diameters"] < creep.MIN_WINDOW)
     assert np.all(np.isfinite(ds["u_s_ngf"].values)) and np.all(ds["u_s_ngf"].values >= 0)
     creep.plot(ds, tmp_path / "creep.png")
+
+
+def test_solid_shear_stress_balances_weight_and_drag(tiny):
+    """The measured tau_s (contact + kinetic + fluid traction) against the solid x-momentum
+    balance integrated down from the surface with the measured phi and drag_force.  Two
+    independent routes through the homogenisation; with the single-step (oscillating)
+    fluid force they disagreed by a factor 2 in the bottom layer.  The steady compact run
+    agrees to about 1 % (docs/homogenisation.md); the tiny run is a 0.04 s transient
+    (grain accelerations are not in the balance) and agrees to 11 %."""
+    from continuum.ngf.creep import column_stresses
+    from continuum.closures.turbulence import Turbulence
+    from continuum.parameters import Channel, Fluid, Grains
+    a = tiny.attrs
+    f = tiny[["phi", "drag_force"]].fillna(0.0)
+    st = column_stresses(f, grains=Grains(diameter=D, density=a["rho_s"]), fluid=Fluid(),
+                         channel=Channel(slope=a["slope"]), turbulence=Turbulence())
+    z = tiny["z"].values
+    balance = np.interp(z, st["z_faces"], st["tau_s"])
+    zr = tiny["z_rel"].values / D
+    bed = (zr > zr[np.argmax(tiny["phi"].values > 0)] + 1.0) & (zr < -0.5)
+    assert bed.sum() >= 8
+    rel = np.abs(tiny["tau_s"].values[bed] / balance[bed] - 1.0)
+    assert rel.max() < 0.15

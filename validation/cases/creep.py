@@ -21,7 +21,11 @@ forced by the same run's homogenised fluid forcing, in the spec's standalone set
 The two profiles are compared over the **creep window**: from ``top`` down to the deepest
 bin above which every bin's ``u_s`` exceeds ``NOISE_FACTOR`` times the noise level, the rms
 ``u_s`` of the bins within ``NOISE_LAYER`` diameters of the bed's bottom (where the grains
-only rattle).  ``compare`` returns the decay-length error of the NGF against an
+only rattle; above the fixed grains of a rough floor).  The runs of the presets pour the bed
+on a rough floor (``FLOOR``): on the WWF case's flat frictional plane the bottom grains
+roll, and over 1-2 s of the compact ``tau* = 0.085`` run (d/6, ``C_s dx`` = 0.135 mm) the
+whole bed moved at 1e-5 m/s at its bottom and 4e-5 m/s at 2 d under the surface, a plug
+the NGF's fixed base cannot give.  ``compare`` returns the decay-length error of the NGF against an
 exponential fit of the discrete ``u_s``, the rms error of ``ln u_s`` and the window's
 length; an undefined window (no creep above the noise: the tiny preset's 0.04 s, say) gives
 NaN errors and ``creep_window_diameters = 0``, so the comparison cannot pass by accident.
@@ -29,12 +33,11 @@ NaN errors and ``creep_window_diameters = 0``, so the comparison cannot pass by 
 Nothing here is fitted to the discrete run: the NGF constants are the continuum defaults
 (``continuum.closures.fluidity.NGFParameters``, ``continuum.closures.rheology.FlowRule``).
 
-Presets (the WWF preset of the same name; ``tau*`` and the column top):
+Presets (the WWF preset of the same name on the rough floor; ``tau*`` and the column top):
 
 tiny     WWF tiny, ``tau* = 0.1``, top 1 d below the surface (the CI smoke test: 0.04 s of
          flow hardly creeps).
-compact  WWF compact, ``tau* = 0.085``, top 1 d below the surface (a 1 s window resolves
-         creep over about 1.5 d below that).
+compact  WWF compact, ``tau* = 0.085``, 2.0 s (window 1-2 s), top 1 d below the surface.
 full     WWF full, ``tau* = 0.085``, top 2 d below the surface (the source's setting).
 """
 from __future__ import annotations
@@ -49,9 +52,12 @@ from validation.cases import wwf_bedload
 
 PRESETS = {
     "tiny": dict(wwf_preset="tiny", tau_star=0.1, top_below_surface=1.0),
-    "compact": dict(wwf_preset="compact", tau_star=0.085, top_below_surface=1.0),
+    "compact": dict(wwf_preset="compact", tau_star=0.085, top_below_surface=1.0, t_end=2.0),
     "full": dict(wwf_preset="full", tau_star=0.085, top_below_surface=2.0),
 }
+#: the bed of the creep runs rests on a layer of fixed grains: on the flat frictional plane
+#: the bottom grains roll, and the whole compact bed creeps at about 1e-5 m/s
+FLOOR = "rough"
 #: creep counts where u_s exceeds this many times the noise level
 NOISE_FACTOR = 5.0
 #: the noise level: rms u_s of the bins within this many diameters of the bed's bottom
@@ -72,8 +78,10 @@ def run(preset="tiny", *, source=None, checkpoint=None, resume=None,
         raise ValueError(f"preset = {preset!r}: must be one of {', '.join(PRESETS)}")
     p = PRESETS[preset]
     if source is None:
+        kw = {"floor": FLOOR, **({"t_end": p["t_end"]} if "t_end" in p else {}),
+              **wwf_overrides}
         source = wwf_bedload.run(p["wwf_preset"], tau_star=p["tau_star"],
-                                 checkpoint=checkpoint, resume=resume, **wwf_overrides)
+                                 checkpoint=checkpoint, resume=resume, **kw)
     elif not isinstance(source, xr.Dataset):
         source = xr.load_dataset(source)
     out = creep_comparison(source, top_below_surface=p["top_below_surface"])
@@ -81,9 +89,11 @@ def run(preset="tiny", *, source=None, checkpoint=None, resume=None,
     return out
 
 
-def _noise(z, phi, u_s, d) -> float:
-    bottom = float(z[np.argmax(phi > 0)])
-    deep = (z <= bottom + NOISE_LAYER * d) & (phi > 0) & np.isfinite(u_s)
+def _noise(z, phi, u_s, d, skip=0.0) -> float:
+    """rms ``u_s`` of the bins from ``skip`` to ``skip + NOISE_LAYER`` diameters above the
+    bed's lowest grain (``skip = 1``: above a layer of fixed floor grains)."""
+    bottom = float(z[np.argmax(phi > 0)]) + skip * d
+    deep = (z >= bottom) & (z <= bottom + NOISE_LAYER * d) & (phi > 0) & np.isfinite(u_s)
     return float(np.sqrt(np.mean(u_s[deep] ** 2))) if deep.any() else float("nan")
 
 
@@ -138,7 +148,7 @@ def creep_comparison(wwf: xr.Dataset, *, top_below_surface=1.0, rheology=None,
     if not (gamma_top > 0 and mu_top > 0):
         raise ValueError(f"source: no creep to start from at top = {top!r} m "
                          f"(du_s/dz = {gamma_top!r} s-1, mu = {mu_top!r})")
-    noise = _noise(z, phi, u_s, d)
+    noise = _noise(z, phi, u_s, d, skip=1.0 if a.get("floor") == "rough" else 0.0)
     lo, hi = creep_window(z, u_s, top, NOISE_FACTOR * noise)
     ngf_ds = creep_profile(forcing, top=top, fluidity_top=gamma_top / mu_top, grains=grains,
                            fluid=fluid, channel=channel, rheology=rheology, ngf=ngf,
