@@ -64,5 +64,7 @@ def test_compare_names_the_relations_and_intermittency(tiny):
         assert err[f"q_star_{name}"] == pytest.approx(float(bedload(name, tau)))
         assert np.isfinite(err[f"q_star_ratio_{name}"])
     assert 0.0 <= err["intermittency"] <= 1.0
+    assert 0.0 < err["bed_fluid_stress_fraction"] < 1.5
+    assert err["tau_star_bed"] == pytest.approx(err["bed_fluid_stress_fraction"] * tau)
     with pytest.raises(ValueError, match="periodic sides"):
         N.compare(tiny.assign_attrs(sides="periodic"))

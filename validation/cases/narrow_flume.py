@@ -16,7 +16,10 @@ side walls take part of that stress, so the bed feels less.  ``compare`` returns
 against the empirical relations at that ``tau*`` (the five of ``continuum.empirical.BEDLOAD_RELATIONS``,
 Meyer-Peter & Mueller to Wong & Parker) and the intermittency of the series: the fraction of
 samples in the averaging window below a tenth of the window mean, and its relative
-standard deviation.
+standard deviation.  It also measures how much of the wide-channel stress reaches the
+bed as fluid stress (``bed_fluid_stress_fraction``, ``tau_star_bed``): at the base group's
+slope the water is 3-5 times deeper than the flume is wide, and the walls take most of it
+(``docs/narrow_flume.md``).
 
 Presets (``tau* = 0.06`` by default, near threshold, where intermittency shows):
 
@@ -39,6 +42,8 @@ PRESETS = {
     "full": dict(wwf_preset="full", lx=24, ly=2.1, n_grains=969, d_over_dx=10, t_end=30.0),
 }
 DEFAULT_TAU_STAR = 0.06
+#: the fluid stress the bed sees: the largest tau_f within this many d above its surface
+FLUID_STRESS_LAYER = 3.0
 #: a sample below this fraction of the window mean counts as a pause of the transport
 PAUSE_FRACTION = 0.1
 
@@ -61,7 +66,11 @@ def run(preset="tiny", tau_star=DEFAULT_TAU_STAR, *, checkpoint=None, resume=Non
 
 def compare(ds: xr.Dataset) -> dict[str, float]:
     """``q*`` over the window against the empirical relations at the run's realised
-    ``tau*`` (``q_star_ratio_<relation>``) and the intermittency of the series."""
+    ``tau*`` (``q_star_ratio_<relation>``), the intermittency of the series, and the share
+    of the wide-channel bed stress ``rho_f g S (H - z_b)`` that reaches the bed as fluid
+    stress (``bed_fluid_stress_fraction``: the largest layer-mean ``tau_f`` within
+    ``FLUID_STRESS_LAYER`` d above the surface; the walls take the rest) with the Shields
+    number it makes (``tau_star_bed``)."""
     if ds.attrs.get("sides") == "periodic":
         raise ValueError("ds: a run with periodic sides; narrow_flume.compare needs walls")
     q = window_values(ds)
@@ -72,6 +81,14 @@ def compare(ds: xr.Dataset) -> dict[str, float]:
         ref = float(bedload(name, tau))
         out[f"q_star_{name}"] = ref
         out[f"q_star_ratio_{name}"] = mean / ref if ref > 0 else float("nan")
+    d = float(ds.attrs["diameter"])
+    zr = ds["z_rel"].values / d
+    above = (zr >= 0.0) & (zr <= FLUID_STRESS_LAYER)
+    tau_b = wwf_bedload.RHO_F * float(ds.attrs["gravity"]) * float(ds.attrs["slope"]) \
+        * float(ds.attrs["water_depth_realised"])
+    frac = float(np.nanmax(ds["tau_f"].values[above])) / tau_b if above.any() else float("nan")
+    out["bed_fluid_stress_fraction"] = frac
+    out["tau_star_bed"] = frac * tau
     out["intermittency"] = float(np.mean(q < PAUSE_FRACTION * mean)) if mean > 0 else 1.0
     out["q_star_relative_std"] = float(np.std(q) / mean) if mean > 0 else float("nan")
     return out
