@@ -46,7 +46,8 @@ import numpy as np
 import xarray as xr
 
 from continuum.dataset import atomic_savefig, finish_dataset
-from continuum.ngf.creep import creep_profile, fit_decay_length
+from continuum.closures.turbulence import Turbulence
+from continuum.ngf.creep import column_stresses, creep_profile, fit_decay_length
 from continuum.parameters import Channel, Fluid, Grains
 from validation.cases import wwf_bedload
 
@@ -141,10 +142,10 @@ def creep_comparison(wwf: xr.Dataset, *, top_below_surface=1.0, rheology=None,
     forcing = xr.Dataset({"phi": ("z", phi), "drag_force": ("z", np.nan_to_num(
         wwf["drag_force"].values))}, coords={"z": z}, attrs={"bed_surface": zb})
     gamma_top = shear_rate_at(z, u_s, top, GRADIENT_SPAN * d)
-    probe = creep_profile(forcing, top=top, fluidity_top=1.0, grains=grains, fluid=fluid,
-                          channel=channel, rheology=rheology, ngf=ngf,
-                          fit_window=(0.0, top))
-    mu_top = float(probe.attrs["tau_s_at_top"] / probe.attrs["p_p_at_top"])
+    st = column_stresses(forcing, grains=grains, fluid=fluid, channel=channel,
+                         turbulence=Turbulence())       # no eta_t here: no drift support
+    mu_top = float(np.interp(top, st["z_faces"], st["tau_s"]) / np.interp(top, st["z"],
+                                                                         st["p_p"]))
     if not (gamma_top > 0 and mu_top > 0):
         raise ValueError(f"source: no creep to start from at top = {top!r} m "
                          f"(du_s/dz = {gamma_top!r} s-1, mu = {mu_top!r})")
