@@ -376,9 +376,12 @@ def node_moments(f, k, layout, nx, ny, nz):
 @nb.njit(inline="always", **JIT)
 def node_density(f, k, layout, nx, ny, nz):
     """Density of the post-collision populations of flat node ``k``."""
-    iz = k % nz
-    iy = (k // nz) % ny
-    ix = k // (ny * nz)
+    return node_density_xyz(f, k // (ny * nz), (k // nz) % ny, k % nz, layout, nx, ny, nz)
+
+
+@nb.njit(inline="always", **JIT)
+def node_density_xyz(f, ix, iy, iz, layout, nx, ny, nz):
+    """Density of the post-collision populations of node ``(ix, iy, iz)``."""
     r = 0.0
     for i in range(19):
         r += f[slot_xyz(i, ix, iy, iz, layout, nx, ny, nz)]

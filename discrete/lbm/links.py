@@ -38,10 +38,19 @@ def link_lever(k, q, d, s, centres, shape, periodic):
     iz = k % nz
     iy = (k // nz) % ny
     ix = k // (ny * nz)
-    rx = _wrap(ix + d * _CX[q] - centres[s, 0], nx, periodic[0])
-    ry = _wrap(iy + d * _CY[q] - centres[s, 1], ny, periodic[1])
-    rz = _wrap(iz + d * _CZ[q] - centres[s, 2], nz, periodic[2])
+    rx, ry, rz = lever_xyz(ix, iy, iz, q, d, s, centres, shape, periodic)
     return ix, iy, iz, rx, ry, rz
+
+
+@nb.njit(inline="always", **JIT)
+def lever_xyz(ix, iy, iz, q, d, s, centres, shape, periodic):
+    """The lever of :func:`link_lever` from the node's indices (decoded once per node by
+    the callers that walk links in node order: three integer divisions per link cost as
+    much as the rest of the link update)."""
+    rx = _wrap(ix + d * _CX[q] - centres[s, 0], shape[0], periodic[0])
+    ry = _wrap(iy + d * _CY[q] - centres[s, 1], shape[1], periodic[1])
+    rz = _wrap(iz + d * _CZ[q] - centres[s, 2], shape[2], periodic[2])
+    return rx, ry, rz
 
 
 @nb.njit(parallel=True, **JIT)

@@ -28,8 +28,8 @@ import numba as nb
 import numpy as np
 
 from discrete.lbm.kernels import JIT, _CX, _CY, _CZ, _OPPI as _OPP, _W, _shift as _step, \
-    node_density, slot_xyz
-from discrete.lbm.links import _IC, _wrap, link_lever
+    node_density, node_density_xyz, slot_xyz
+from discrete.lbm.links import _IC, _wrap, lever_xyz
 
 
 @nb.njit(**JIT)
@@ -155,16 +155,20 @@ def apply_sphere_links(f, lay, shape, layer, periodic, owner, node, dirs, delta,
         out[:, :] = 0.0
         last = -1
         rho = 0.0
+        ix = iy = iz = 0
         for m in range(bounds[t], bounds[t + 1]):
             k = node[m]
             q = dirs[m]
             qb = _OPP[q]
             s = sphere[m]
             d = delta[m]
-            ix, iy, iz, rx, ry, rz = link_lever(k, q, d, s, centres, shape, periodic)
-            if k != last:
-                rho = node_density(f, k, lay, nx, ny, nz)
+            if k != last:             # the links are in node order: decode a node once
+                iz = k % nz
+                iy = (k // nz) % ny
+                ix = k // (ny * nz)
+                rho = node_density_xyz(f, ix, iy, iz, lay, nx, ny, nz)
                 last = k
+            rx, ry, rz = lever_xyz(ix, iy, iz, q, d, s, centres, shape, periodic)
             ux, uy, uz = _surface_velocity(s, rx, ry, rz, vel, omega)
             mov = 6.0 * _W[q] * rho * (_CX[q] * ux + _CY[q] * uy + _CZ[q] * uz)
             fq = f[slot_xyz(q, ix, iy, iz, lay, nx, ny, nz)]
