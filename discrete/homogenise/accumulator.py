@@ -149,6 +149,17 @@ class ProfileAccumulator:
                              f"{float(t[0])!r} to {float(t[-1])!r})")
         return lo, hi, chosen
 
+    def _bulk_velocity(self, above: np.ndarray) -> np.ndarray:
+        """Per snapshot (all of them): the mean streamwise fluid velocity over the fluid
+        nodes of the bins ``above`` (those whose centres lie above the window's bed surface),
+        the bulk velocity of the flow over the bed; NaN where they hold no fluid node."""
+        out = np.full(len(self.snapshots), np.nan)
+        for i, s in enumerate(self.snapshots):
+            n = float(np.sum(s.fluid.fluid_nodes[above]))
+            if n > 0:
+                out[i] = float(np.sum(s.fluid.velocity_sum[above, 0])) / n
+        return out
+
     def dataset(self, *, window: tuple[float, float] | None = None,
                 bed_surface_elevation: float | None = None,
                 history: str | None = None) -> xr.Dataset:
@@ -207,6 +218,8 @@ class ProfileAccumulator:
                         coords={"z": ("z", z), "z_rel": ("z", z - zb), "time": self.times})
         ds["q_star"] = ("time", q_star)
         ds["q_s"] = ("time", q_star * p.flux_scale)
+        if has_fl:
+            ds["u_f_bulk"] = ("time", self._bulk_velocity(z > zb))
         ds["z"].attrs.update(axis="Z", positive="up")
         _describe(ds)
         attrs = parameter_attrs("", p)
@@ -239,6 +252,8 @@ _EXTRA = {
     "p_p_kinetic": ("Pa", "kinetic part of the granular pressure -sigma_zz"),
     "p_p_fluid": ("Pa", "fluid-traction part of the granular pressure -sigma_zz"),
     "tau_f_viscous": ("Pa", "molecular viscous part of the fluid shear stress"),
+    "u_f_bulk": ("m s-1", "bulk velocity per snapshot: mean streamwise fluid velocity over the "
+                 "fluid nodes above the averaging window's bed surface"),
     "drag_force": ("N m-3", "downstream momentum exchange from the grains to the fluid per "
                    "unit volume, f_d = -(fluid force on the grains) / volume"),
     "tau_f_eddy": ("Pa", "eddy-viscous part of the fluid shear stress"),

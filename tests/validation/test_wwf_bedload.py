@@ -131,7 +131,8 @@ def test_tiny_profiles_are_physical(tiny):
 
 def test_compare_returns_the_named_errors(errors):
     for k in ("q_star_ratio", "phi_error", "u_s_error", "u_f_error", "q_star_relative_std",
-              "q_star_relative_standard_error", "q_star_half_difference"):
+              "q_star_relative_standard_error", "q_star_half_difference",
+              "u_f_bulk_half_difference"):
         assert k in errors and np.isfinite(errors[k]), k
     assert errors["q_star_relative_standard_error"] > 0
     assert errors["continuum_q_star"] > 0

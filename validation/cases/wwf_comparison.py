@@ -46,6 +46,11 @@ def compare(ds: xr.Dataset, continuum: xr.Dataset | None = None) -> dict:
     q_star_half_difference
         (mean of the window's second half - mean of its first half) / the window mean: a
         steady series gives a value within about twice the relative standard error;
+    u_f_bulk_half_difference
+        the same for the bulk velocity of the flow over the bed (``u_f_bulk``, the fluid
+        nodes above the bed surface): a flow still accelerating or decelerating (the bulk
+        adjusts over about ``U h / u_*^2``, seconds here) shows here first; NaN for a run
+        without fluid snapshots;
     phi_error
         rms over the bins with ``z_rel`` in ``[-2 d, 3 d]`` of ``phi_d - phi_c``, over the
         continuum's maximum ``phi``;
@@ -90,6 +95,8 @@ def compare(ds: xr.Dataset, continuum: xr.Dataset | None = None) -> dict:
         "q_star_relative_standard_error": batch_means_error(qw) / abs(q)
         if q != 0 else float("nan"),
         "q_star_half_difference": half_difference(qw),
+        "u_f_bulk_half_difference": (half_difference(window_values(ds, "u_f_bulk"))
+                                     if "u_f_bulk" in ds else float("nan")),
         "phi_error": phi_err,
         "u_s_error": us_err,
         "u_f_error": uf_err,

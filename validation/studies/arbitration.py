@@ -6,7 +6,10 @@ lattice, domain and grain count, the window-mean ``q*`` with its batch-means sta
 (:func:`~discrete.homogenise.series.batch_means_error`), and the relative difference
 from the first run with the standard error of that difference (the two errors combined as
 independent).  The acceptance asks for a difference under 20 %; whether a measured
-difference is resolved at all is told by its error.
+difference is resolved at all is told by its error.  ``U_b`` is the window mean of the bulk
+velocity over the bed (``u_f_bulk``) and ``drift`` its half-window difference: a flow whose
+bulk still decelerates (or accelerates) over the window is not steady yet, whatever ``q*``
+says.
 """
 from __future__ import annotations
 
@@ -15,7 +18,7 @@ import math
 
 import xarray as xr
 
-from discrete.homogenise.series import batch_means_error, window_values
+from discrete.homogenise.series import batch_means_error, half_difference, window_values
 
 
 def summary(ds: xr.Dataset) -> dict:
@@ -26,6 +29,10 @@ def summary(ds: xr.Dataset) -> dict:
             "n_grains": int(ds.attrs["n_grains"]), "tau_star": float(ds.attrs["tau_star"]),
             "tau_star_realised": float(ds.attrs["tau_star_realised"]),
             "q_star": float(q.mean()), "q_star_error": batch_means_error(q),
+            "u_bulk": (float(window_values(ds, "u_f_bulk").mean()) if "u_f_bulk" in ds
+                       else math.nan),
+            "u_bulk_drift": (half_difference(window_values(ds, "u_f_bulk")) if "u_f_bulk" in ds
+                             else math.nan),
             "window": (float(ds.attrs["averaging_window_start"]),
                        float(ds.attrs["averaging_window_end"]))}
 
@@ -77,14 +84,14 @@ def main(argv=None):
                   for p, r in zip(a.runs, rows)]
         print("wrote", plot(datasets, labels, a.png))
     print(f"{'run':<40} {'d/dx':>4} {'L x W [d]':>10} {'grains':>6} {'tau*':>6} "
-          f"{'q*':>8} {'+-':>7} {'vs ref':>8} {'+-':>6}")
+          f"{'q*':>8} {'+-':>7} {'vs ref':>8} {'+-':>6} {'U_b':>6} {'drift':>6}")
     for i, (path, r) in enumerate(zip(a.runs, rows)):
         dv, de = difference(rows[0], r)
         vs = f"{dv:>+8.3f} {de:>6.3f}" if i else f"{'ref':>8} {'':>6}"
         print(f"{path.split('/')[-1]:<40} {r['d_over_dx']:>4} "
               f"{r['domain_d'][0]:>4.0f} x {r['domain_d'][1]:<3.0f} {r['n_grains']:>6} "
               f"{r['tau_star_realised']:>6.4f} {r['q_star']:>8.5f} {r['q_star_error']:>7.5f} "
-              f"{vs}")
+              f"{vs} {r['u_bulk']:>6.3f} {r['u_bulk_drift']:>+6.3f}")
 
 
 if __name__ == "__main__":

@@ -134,6 +134,40 @@ def test_accumulator_averages_and_series():
         acc.add(1.0, x=snaps[0][1], v=snaps[0][2], radius=snaps[0][3])
 
 
+def test_bulk_velocity_series_by_hand():
+    """u_f_bulk: per snapshot, the mean u_x over the fluid nodes of the bins above the
+    window's bed surface (node layers of D/4 coincide with the bins here)."""
+    p = params()
+    rng = np.random.default_rng(3)
+    times = [0.0, 0.1, 0.2, 0.3]
+    acc = ProfileAccumulator(p, z_max=10 * D)
+    dx = D / 4
+    zk = dx / 2 + dx * np.arange(40)
+    fields = []
+    for i, (t, x, v, r) in enumerate(snapshot_series(p, times, rng)):
+        f = uniform_fluid(0.0)
+        u = f.velocity.copy()
+        u[0] = (0.1 + 0.05 * i) * zk / D              # u_x = a_i z, growing in time
+        mask = np.ones(u.shape[1:], bool)
+        mask[:12, :, 30] = False                      # half of one layer is solid
+        fields.append((u[0], mask))
+        acc.add(t, x=x, v=v, radius=r, fluid=FluidField(velocity=u, mask=mask, spacing=dx,
+                                                        origin=(dx / 2,) * 3))
+    ds = acc.dataset(window=(0.1, 0.3))
+    zb = ds.attrs["bed_surface"]
+    above = zk > zb
+    assert above.any() and not above.all()           # bins below the surface are left out
+    hand = [float(np.sum(ux[:, :, above] * m[:, :, above]) / np.sum(m[:, :, above]))
+            for ux, m in fields]
+    np.testing.assert_allclose(ds.u_f_bulk.values, hand, rtol=1e-12)
+    assert ds.u_f_bulk.dims == ("time",) and ds.u_f_bulk.attrs["units"] == "m s-1"
+    # the flow accelerates over the window: the half difference sees it
+    from discrete.homogenise.series import half_difference, window_values
+    w = window_values(ds, "u_f_bulk")
+    assert half_difference(w) == pytest.approx((w[-1] - w[0]) / w.mean())
+    assert half_difference(w) > 0.2
+
+
 def test_dataset_contract_and_netcdf_round_trip(tmp_path):
     p = params()
     rng = np.random.default_rng(5)
