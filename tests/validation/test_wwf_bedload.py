@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+import xarray as xr
 
 from validation.cases import CASES
 from validation.cases import wwf_bedload as W
@@ -132,7 +133,7 @@ def test_tiny_profiles_are_physical(tiny):
 def test_compare_returns_the_named_errors(errors):
     for k in ("q_star_ratio", "phi_error", "u_s_error", "u_f_error", "q_star_relative_std",
               "q_star_relative_standard_error", "q_star_half_difference",
-              "u_f_bulk_half_difference"):
+              "u_f_bulk_half_difference", "bed_stress_ratio", "momentum_balance_error"):
         assert k in errors and np.isfinite(errors[k]), k
     assert errors["q_star_relative_standard_error"] > 0
     assert errors["continuum_q_star"] > 0
@@ -267,3 +268,37 @@ def test_solid_shear_stress_balances_weight_and_drag(tiny):
     assert bed.sum() >= 8
     rel = np.abs(tiny["tau_s"].values[bed] / balance[bed] - 1.0)
     assert rel.max() < 0.15
+
+
+def _column(scale, *, h=8.0 * D, zb=3.0 * D, tau_star=0.085):
+    """A synthetic run: the steady linear total stress above the bed times ``scale``, split
+    between fluid and grains, and a bed below."""
+    z = np.arange(111) * 0.1 * D                    # a bin at the bed surface
+    zr = z - zb
+    tb = tau_star * (2650.0 - 1000.0) * 9.81 * D
+    total = np.where(zr > 0, scale * tb * (h - zr) / h, scale * tb)
+    solid = np.where(zr < 1.0 * D, 0.6 * total, 0.0)
+    fluid = np.where(zr < -0.5 * D, np.nan, total - solid)   # no fluid stress deep in the bed
+    return xr.Dataset({"tau_f": ("z", fluid), "tau_s": ("z", solid)},
+                      coords={"z": ("z", z), "z_rel": ("z", zr)},
+                      attrs={"diameter": D, "tau_star_realised": tau_star, "rho_s": 2650.0,
+                             "rho_f": 1000.0, "gravity": 9.81, "water_depth_realised": h})
+
+
+@pytest.mark.parametrize("scale", [1.0, 1.3, 0.8])
+def test_stress_balance_of_synthetic_columns(scale):
+    bed, err = W.stress_balance(_column(scale))
+    assert bed == pytest.approx(scale, rel=1e-9)
+    assert err == pytest.approx(abs(scale - 1.0), abs=1e-12)
+
+
+def test_stress_balance_sees_a_decelerating_flow():
+    """Excess stress growing towards the top (momentum still passed down from a fast
+    initial flow) gives a balance error even where the bed stress is nominal."""
+    ds = _column(1.0)
+    zr = ds.z_rel.values
+    ds["tau_f"] = ds.tau_f + xr.where(ds.z_rel > D, 0.5 * 0.085 * 1650 * 9.81 * D
+                                      * np.clip(zr / (8 * D), 0, 1), 0.0)
+    bed, err = W.stress_balance(ds)
+    assert bed == pytest.approx(1.0, rel=1e-9)
+    assert err > 0.3

@@ -100,7 +100,7 @@ from discrete.lbm import LBMModel, LBMParameters, Wall
 from discrete.simulation import Simulation, load_checkpoint
 
 # the case protocol's compare and plot (and what they use) live in their own module
-from .wwf_comparison import PHI_LAYER, compare, continuum_profile, plot  # noqa: F401
+from .wwf_comparison import PHI_LAYER, compare, continuum_profile, plot, stress_balance  # noqa: F401
 
 RHO_F = 1000.0          # kg m-3, water (continuum Fluid default)
 ETA = 1.0e-3            # Pa s

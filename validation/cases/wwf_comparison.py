@@ -33,6 +33,40 @@ def _on(ds_c, name, zr):
     return np.interp(zr, zc, ds_c[name].values, left=np.nan, right=np.nan)
 
 
+#: the momentum-balance check covers the water column from this height above the bed
+#: surface to this height below the free surface [d] (the surface layer holds the grains'
+#: own stress, the top the free-slip lid's)
+BALANCE_SPAN = (1.0, 1.0)
+
+
+def stress_balance(ds: xr.Dataset) -> tuple[float, float]:
+    """``(bed_stress_ratio, momentum_balance_error)`` of a run over its window.
+
+    In a steady, uniform flow driven by the along-slope weight, the total shear stress
+    ``tau_f + tau_s`` of the column above the bed is the weight above it:
+    ``tau_b (h - z_rel) / h`` with ``h`` the realised water depth and ``tau_b = rho_f g S h``
+    (the realised ``tau*``'s stress; the few saltating grains add their weight, about 1 %).
+    ``bed_stress_ratio`` is the measured total at the bed surface over ``tau_b``: above 1
+    the bed feels more shear than ``tau*`` says (a flow still decelerating from its initial
+    state passes its excess momentum down).  ``momentum_balance_error`` is the rms of
+    ``measured / linear - 1`` over the bins from ``BALANCE_SPAN[0]`` d above the bed
+    surface to ``BALANCE_SPAN[1]`` d below the free surface: near zero only for a flow in
+    momentum balance over the window."""
+    d = float(ds.attrs["diameter"])
+    tb = float(ds.attrs["tau_star_realised"]) * (float(ds.attrs["rho_s"])
+                                                  - float(ds.attrs["rho_f"])) \
+        * float(ds.attrs["gravity"]) * d
+    h = float(ds.attrs["water_depth_realised"])
+    zr = ds["z_rel"].values
+    total = np.nan_to_num(ds["tau_f"].values) + np.nan_to_num(ds["tau_s"].values)
+    bed = float(np.interp(0.0, zr, total)) / tb
+    span = (zr >= BALANCE_SPAN[0] * d) & (zr <= h - BALANCE_SPAN[1] * d)
+    if not span.any():
+        return bed, float("nan")
+    linear = tb * (h - zr[span]) / h
+    return bed, float(np.sqrt(np.mean((total[span] / linear - 1.0) ** 2)))
+
+
 def compare(ds: xr.Dataset, continuum: xr.Dataset | None = None) -> dict:
     """Named errors of the discrete run against the continuum two-phase model.
 
@@ -51,6 +85,10 @@ def compare(ds: xr.Dataset, continuum: xr.Dataset | None = None) -> dict:
         nodes above the bed surface): a flow still accelerating or decelerating (the bulk
         adjusts over about ``U h / u_*^2``, seconds here) shows here first; NaN for a run
         without fluid snapshots;
+    bed_stress_ratio, momentum_balance_error
+        the run's momentum balance over its window (:func:`stress_balance`): the total
+        shear stress at the bed surface over ``rho_f g S h``, and the rms departure of the
+        column's total stress from the linear profile of a steady flow;
     phi_error
         rms over the bins with ``z_rel`` in ``[-2 d, 3 d]`` of ``phi_d - phi_c``, over the
         continuum's maximum ``phi``;
@@ -89,6 +127,7 @@ def compare(ds: xr.Dataset, continuum: xr.Dataset | None = None) -> dict:
     qc = float(dc.attrs["q_star"])
     q = float(ds.attrs["q_star_mean"])
     qw = window_values(ds)
+    bed_ratio, balance_err = stress_balance(ds)
     return {
         "q_star_ratio": q / qc if qc != 0 else float("nan"),
         "q_star_relative_std": float(ds.attrs["q_star_relative_std"]),
@@ -97,6 +136,8 @@ def compare(ds: xr.Dataset, continuum: xr.Dataset | None = None) -> dict:
         "q_star_half_difference": half_difference(qw),
         "u_f_bulk_half_difference": (half_difference(window_values(ds, "u_f_bulk"))
                                      if "u_f_bulk" in ds else float("nan")),
+        "bed_stress_ratio": bed_ratio,
+        "momentum_balance_error": balance_err,
         "phi_error": phi_err,
         "u_s_error": us_err,
         "u_f_error": uf_err,

@@ -9,7 +9,11 @@ independent).  The acceptance asks for a difference under 20 %; whether a measur
 difference is resolved at all is told by its error.  ``U_b`` is the window mean of the bulk
 velocity over the bed (``u_f_bulk``) and ``drift`` its half-window difference: a flow whose
 bulk still decelerates (or accelerates) over the window is not steady yet, whatever ``q*``
-says.
+says.  ``bed`` and ``bal`` are the momentum balance over the window
+(:func:`validation.cases.wwf_comparison.stress_balance`): the total shear stress at the bed
+surface over ``rho_f g S h``, and the rms departure of the column's stress from the steady
+linear profile.  Runs compare only where both are in balance (``bed`` near 1, ``bal``
+small): a box still passing down its initial momentum overstresses its bed.
 """
 from __future__ import annotations
 
@@ -19,6 +23,7 @@ import math
 import xarray as xr
 
 from discrete.homogenise.series import batch_means_error, half_difference, window_values
+from validation.cases.wwf_comparison import stress_balance
 
 
 def summary(ds: xr.Dataset) -> dict:
@@ -33,6 +38,7 @@ def summary(ds: xr.Dataset) -> dict:
                        else math.nan),
             "u_bulk_drift": (half_difference(window_values(ds, "u_f_bulk")) if "u_f_bulk" in ds
                              else math.nan),
+            "balance": stress_balance(ds),
             "window": (float(ds.attrs["averaging_window_start"]),
                        float(ds.attrs["averaging_window_end"]))}
 
@@ -84,14 +90,15 @@ def main(argv=None):
                   for p, r in zip(a.runs, rows)]
         print("wrote", plot(datasets, labels, a.png))
     print(f"{'run':<40} {'d/dx':>4} {'L x W [d]':>10} {'grains':>6} {'tau*':>6} "
-          f"{'q*':>8} {'+-':>7} {'vs ref':>8} {'+-':>6} {'U_b':>6} {'drift':>6}")
+          f"{'q*':>8} {'+-':>7} {'vs ref':>8} {'+-':>6} {'U_b':>6} {'drift':>6} {'bed':>5} {'bal':>5}  window")
     for i, (path, r) in enumerate(zip(a.runs, rows)):
         dv, de = difference(rows[0], r)
         vs = f"{dv:>+8.3f} {de:>6.3f}" if i else f"{'ref':>8} {'':>6}"
         print(f"{path.split('/')[-1]:<40} {r['d_over_dx']:>4} "
               f"{r['domain_d'][0]:>4.0f} x {r['domain_d'][1]:<3.0f} {r['n_grains']:>6} "
               f"{r['tau_star_realised']:>6.4f} {r['q_star']:>8.5f} {r['q_star_error']:>7.5f} "
-              f"{vs} {r['u_bulk']:>6.3f} {r['u_bulk_drift']:>+6.3f}")
+              f"{vs} {r['u_bulk']:>6.3f} {r['u_bulk_drift']:>+6.3f} {r['balance'][0]:>5.2f} "
+              f"{r['balance'][1]:>5.2f}  {r['window'][0]:.2f}-{r['window'][1]:.2f} s")
 
 
 if __name__ == "__main__":
