@@ -302,3 +302,31 @@ def test_stress_balance_sees_a_decelerating_flow():
     bed, err = W.stress_balance(ds)
     assert bed == pytest.approx(1.0, rel=1e-9)
     assert err > 0.3
+
+
+def test_developed_initial_profile_is_the_source_scaled_by_u_star(tmp_path):
+    from validation.cases.wwf_initial import developed_profile, log_law
+    zr = np.linspace(-2, 8, 41) * D
+    u_f = np.where(zr > 0, 0.1 + 0.08 * zr / D, 0.0)
+    u_f[:3] = np.nan                                   # no fluid nodes deep in the bed
+    src = xr.Dataset({"u_f": ("z", u_f)}, coords={"z": ("z", zr + 3 * D), "z_rel": ("z", zr)},
+                     attrs={"u_star": 0.08})
+    path = tmp_path / "src.nc"
+    src.to_netcdf(path)
+    z_new = np.array([-1.0, 0.5, 2.25, 7.9, 12.0]) * D
+    got = developed_profile(str(path), z_new, 0.06)
+    hand = 0.75 * np.array([0.0, 0.1 + 0.04, 0.1 + 0.18, 0.1 + 0.632, 0.1 + 0.64])
+    np.testing.assert_allclose(got, hand, rtol=1e-12, atol=1e-15)
+    # the default: the rough-wall log law, zero below the surface
+    assert log_law(np.array([-D]), D, 0.08)[0] == 0.0
+    assert log_law(np.array([D]), D, 0.08)[0] == pytest.approx(0.08 / 0.41 * np.log(31.0))
+
+
+def test_initial_profile_errors(tmp_path):
+    from validation.cases.wwf_initial import developed_profile
+    with pytest.raises(ValueError, match="initial_profile"):
+        W.parameters("tiny", initial_profile=str(tmp_path / "missing.nc"))
+    bad = tmp_path / "bad.nc"
+    xr.Dataset({"phi": ("z", np.zeros(3))}, coords={"z": ("z", np.arange(3.0))}).to_netcdf(bad)
+    with pytest.raises(ValueError, match="lacks u_f, z_rel, attribute u_star"):
+        developed_profile(str(bad), np.zeros(2), 0.05)

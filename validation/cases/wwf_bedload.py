@@ -100,6 +100,8 @@ from discrete.lbm import LBMModel, LBMParameters, Wall
 from discrete.simulation import Simulation, load_checkpoint
 
 # the case protocol's compare and plot (and what they use) live in their own module
+from .wwf_initial import check_profile_source, describe as describe_initial, \
+    developed_profile, initial_perturbation, log_law  # noqa: F401
 from .wwf_comparison import PHI_LAYER, compare, continuum_profile, plot, stress_balance  # noqa: F401
 
 RHO_F = 1000.0          # kg m-3, water (continuum Fluid default)
@@ -107,7 +109,6 @@ ETA = 1.0e-3            # Pa s
 G = 9.81                # m s-2
 KN = 20000.0            # N m-1 (spec section 1, thesis)
 KT = 5714.0             # N m-1
-KAPPA = 0.41
 C_SMAGORINSKY = 0.27    # spec section 2 (flume calibration at dx = 0.5 mm)
 DX_SMAGORINSKY = 0.5e-3  # m, the lattice spacing of that calibration
 #: the Smagorinsky length C_s dx of the calibration [m]: held fixed at every resolution
@@ -139,7 +140,7 @@ PRESETS = {
 #: fixed Smagorinsky length [m] (``smagorinsky = None``) or a fixed constant ``C_s``
 FLUID_OPTIONS = dict(collision="bgk", magic=3.0 / 16.0, smagorinsky=None,
                      smagorinsky_length=SMAGORINSKY_LENGTH,
-                     perturbation=0.0, pressure_reference="surrounding",
+                     perturbation=0.0, pressure_reference="surrounding", initial_profile=None,
                      u_ref_over_u_star=U_REF_OVER_U_STAR)
 #: bed options (overridable): the DEM floor under the poured bed; the span-wise sides
 #: (periodic, or frictional DEM walls with Navier-slip fluid walls: the narrow flume)
@@ -189,24 +190,11 @@ def parameters(preset="tiny", group="base", tau_star=DEFAULT_TAU_STAR, **overrid
     if c_s is not None and not (isinstance(c_s, (int, float)) and 0.0 <= c_s < 1.0):
         raise ValueError(f"smagorinsky = {c_s!r}: must be None (use smagorinsky_length) "
                          "or in [0, 1)")
+    check_profile_source(p["initial_profile"])
     _check_choice("floor", p["floor"], FLOORS)
     _check_choice("sides", p["sides"], SIDES)
     p.update(preset=preset, group=group, tau_star=float(tau_star))
     return p
-
-
-def initial_perturbation(shape, z_rel, d, amplitude, seed) -> np.ndarray:
-    """Random velocity fluctuations for the initial fluid field, so that the LES need not
-    grow its turbulence from round-off: each component is white noise of rms ``amplitude``
-    [m/s] above the bed (tapered to zero over the first diameter), with its plane mean
-    removed so the mean profile stays the log law.  ``amplitude = 0``: none."""
-    if amplitude == 0.0:
-        return np.zeros(shape)
-    rng = np.random.default_rng(seed + 1)
-    du = rng.standard_normal(shape)
-    du -= du.mean(axis=(1, 2), keepdims=True)
-    taper = np.clip(z_rel / d, 0.0, 1.0)[None, None, None, :]
-    return amplitude * du * taper
 
 
 def water_depth(tau_star, *, slope, diameter, rho_s, rho_f=RHO_F, g=G) -> float:
@@ -396,7 +384,8 @@ def build(preset="tiny", tau_star=DEFAULT_TAU_STAR, group="base", *, bed: dict |
         pressure_reference=p["pressure_reference"]))
     zc = (np.arange(nz) + 0.5) * dx
     zr = np.clip(zc - z_b, 0.0, None)
-    u0 = u_star / KAPPA * np.log1p(zr / (d / 30.0))
+    u0 = (log_law(zr, d, u_star) if p["initial_profile"] is None
+          else developed_profile(p["initial_profile"], zc - z_b, u_star))
     vel = np.zeros((3, nx, ny, nz))
     vel[0] = u0[None, None, :]
     vel += initial_perturbation(vel.shape, zr, d, p["perturbation"] * u_star, p["seed"])
@@ -498,7 +487,7 @@ def run(preset="tiny", tau_star=DEFAULT_TAU_STAR, group="base", checkpoint=None,
         "sides_model": "periodic" if c["sides"] == "periodic" else (
             f"DEM frictional planes at y = 0 and y = W (friction {SIDE_FRICTION}); LBM "
             f"{c['sides']} walls"),
-        "initial_fluid": "log law u_*/kappa ln(1 + (z - z_b)/(d/30)) above the settled bed",
+        "initial_fluid": describe_initial(c["initial_profile"]),
         "pour": "dry, buoyant bed-normal gravity, DEM alone",
     }
     attrs["stress_parts"] = ("kinetic, contact (Love-Weber), fluid traction without its "
