@@ -282,7 +282,8 @@ def _column(scale, *, h=8.0 * D, zb=3.0 * D, tau_star=0.085):
     return xr.Dataset({"tau_f": ("z", fluid), "tau_s": ("z", solid)},
                       coords={"z": ("z", z), "z_rel": ("z", zr)},
                       attrs={"diameter": D, "tau_star_realised": tau_star, "rho_s": 2650.0,
-                             "rho_f": 1000.0, "gravity": 9.81, "water_depth_realised": h})
+                             "rho_f": 1000.0, "gravity": 9.81, "water_depth_realised": h,
+                             "slope": tb / (1000.0 * 9.81 * h)})
 
 
 @pytest.mark.parametrize("scale", [1.0, 1.3, 0.8])

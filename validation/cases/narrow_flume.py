@@ -35,6 +35,7 @@ import xarray as xr
 from continuum.empirical import BEDLOAD_RELATIONS, bedload
 from discrete.homogenise.series import window_values
 from validation.cases import wwf_bedload
+from validation.cases.wwf_comparison import nominal_bed_stress
 
 PRESETS = {
     "tiny": dict(wwf_preset="tiny", lx=8, ly=2.0, n_grains=80, d_over_dx=4, t_end=0.04),
@@ -84,8 +85,7 @@ def compare(ds: xr.Dataset) -> dict[str, float]:
     d = float(ds.attrs["diameter"])
     zr = ds["z_rel"].values / d
     above = (zr >= 0.0) & (zr <= FLUID_STRESS_LAYER)
-    tau_b = wwf_bedload.RHO_F * float(ds.attrs["gravity"]) * float(ds.attrs["slope"]) \
-        * float(ds.attrs["water_depth_realised"])
+    tau_b = nominal_bed_stress(ds)
     frac = float(np.nanmax(ds["tau_f"].values[above])) / tau_b if above.any() else float("nan")
     out["bed_fluid_stress_fraction"] = frac
     out["tau_star_bed"] = frac * tau

@@ -99,7 +99,7 @@ from discrete.homogenise.surface import bed_surface
 from discrete.lbm import LBMModel, LBMParameters, Wall
 from discrete.simulation import Simulation, load_checkpoint
 
-# the case protocol's compare and plot (and what they use) live in their own module
+# the initial fluid, and the case protocol's compare and plot, live in their own modules
 from .wwf_initial import check_profile_source, describe as describe_initial, \
     developed_profile, initial_perturbation, log_law  # noqa: F401
 from .wwf_comparison import PHI_LAYER, compare, continuum_profile, plot, stress_balance  # noqa: F401

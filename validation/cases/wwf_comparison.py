@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
+from continuum.dimensionless import wide_channel_shear_stress
 from discrete.homogenise.series import batch_means_error, half_difference, window_values
 
 #: comparison layers, in grain diameters relative to the bed surface
@@ -39,13 +40,22 @@ def _on(ds_c, name, zr):
 BALANCE_SPAN = (1.0, 1.0)
 
 
+def nominal_bed_stress(ds: xr.Dataset) -> float:
+    """``rho_f g S h`` [Pa] of a run, ``h`` its realised water depth (the wide-channel
+    stress at the time-averaged bed surface)."""
+    return float(wide_channel_shear_stress(depth=float(ds.attrs["water_depth_realised"]),
+                                           slope=float(ds.attrs["slope"]),
+                                           rho_f=float(ds.attrs["rho_f"]),
+                                           g=float(ds.attrs["gravity"])))
+
+
 def stress_balance(ds: xr.Dataset) -> tuple[float, float]:
     """``(bed_stress_ratio, momentum_balance_error)`` of a run over its window.
 
     In a steady, uniform flow driven by the along-slope weight, the total shear stress
     ``tau_f + tau_s`` of the column above the bed is the weight above it:
     ``tau_b (h - z_rel) / h`` with ``h`` the realised water depth and ``tau_b = rho_f g S h``
-    (the realised ``tau*``'s stress; the few saltating grains add their weight, about 1 %).
+    (:func:`nominal_bed_stress`; the few saltating grains add their weight, about 1 %).
     ``bed_stress_ratio`` is the measured total at the bed surface over ``tau_b``: above 1
     the bed feels more shear than ``tau*`` says (a flow still decelerating from its initial
     state passes its excess momentum down).  ``momentum_balance_error`` is the rms of
@@ -53,9 +63,7 @@ def stress_balance(ds: xr.Dataset) -> tuple[float, float]:
     surface to ``BALANCE_SPAN[1]`` d below the free surface: near zero only for a flow in
     momentum balance over the window."""
     d = float(ds.attrs["diameter"])
-    tb = float(ds.attrs["tau_star_realised"]) * (float(ds.attrs["rho_s"])
-                                                  - float(ds.attrs["rho_f"])) \
-        * float(ds.attrs["gravity"]) * d
+    tb = nominal_bed_stress(ds)
     h = float(ds.attrs["water_depth_realised"])
     zr = ds["z_rel"].values
     total = np.nan_to_num(ds["tau_f"].values) + np.nan_to_num(ds["tau_s"].values)
