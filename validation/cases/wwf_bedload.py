@@ -42,6 +42,9 @@ Set-up (bed-aligned frame: ``x`` downstream, ``y`` span, ``z`` bed-normal up)
   the rough-wall log law ``u = (u_*/kappa) ln(1 + (z - z_b)/z_0)``, ``z_0 = d/30``,
   ``u_* = sqrt(g S H)``, zero below the bed surface; grains start at rest.  (Not the
   continuum's profile, so a short run is not biased towards the comparison target.)
+  Overrides: ``initial_profile = DATASET`` starts from an earlier run's developed mean
+  profile (``wwf_initial``); ``initial_state = CHECKPOINT`` starts from a smaller run's
+  whole state tiled over the box, grains and turbulence included (``wwf_tiled``).
 * Time steps: the fluid step makes a grain at ``u_ref = 12 u_*`` (about the log-law surface
   velocity; the override ``u_ref_over_u_star`` changes the 12: the fastest grains of the
   compact runs move at about 5 u_*, docs/wwf_bedload.md) travel ``travel`` lattice spacings
@@ -102,6 +105,7 @@ from discrete.simulation import Simulation, load_checkpoint
 # the initial fluid, and the case protocol's compare and plot, live in their own modules
 from .wwf_initial import check_profile_source, describe as describe_initial, \
     developed_profile, initial_perturbation, log_law  # noqa: F401
+from .wwf_tiled import apply_state, check_state_source, describe as describe_tiled, tiled_bed
 from .wwf_comparison import PHI_LAYER, compare, continuum_profile, plot, stress_balance  # noqa: F401
 
 RHO_F = 1000.0          # kg m-3, water (continuum Fluid default)
@@ -141,7 +145,7 @@ PRESETS = {
 FLUID_OPTIONS = dict(collision="bgk", magic=3.0 / 16.0, smagorinsky=None,
                      smagorinsky_length=SMAGORINSKY_LENGTH,
                      perturbation=0.0, pressure_reference="surrounding", initial_profile=None,
-                     u_ref_over_u_star=U_REF_OVER_U_STAR)
+                     initial_state=None, u_ref_over_u_star=U_REF_OVER_U_STAR)
 #: bed options (overridable): the DEM floor under the poured bed; the span-wise sides
 #: (periodic, or frictional DEM walls with Navier-slip fluid walls: the narrow flume)
 BED_OPTIONS = dict(floor="flat", sides="periodic")
@@ -191,6 +195,10 @@ def parameters(preset="tiny", group="base", tau_star=DEFAULT_TAU_STAR, **overrid
         raise ValueError(f"smagorinsky = {c_s!r}: must be None (use smagorinsky_length) "
                          "or in [0, 1)")
     check_profile_source(p["initial_profile"])
+    check_state_source(p["initial_state"])
+    if p["initial_state"] is not None and p["initial_profile"] is not None:
+        raise ValueError(f"initial_profile = {p['initial_profile']!r} and initial_state = "
+                         f"{p['initial_state']!r}: give at most one")
     _check_choice("floor", p["floor"], FLOORS)
     _check_choice("sides", p["sides"], SIDES)
     p.update(preset=preset, group=group, tau_star=float(tau_star))
@@ -326,6 +334,10 @@ def build(preset="tiny", tau_star=DEFAULT_TAU_STAR, group="base", *, bed: dict |
     p = parameters(preset, group, tau_star, **overrides)
     d, S = p["diameter"], p["slope"]
     lx, ly = p["lx"] * d, p["ly"] * d
+    tiles = None
+    if p["initial_state"] is not None:     # (on a resume the bed comes from the checkpoint)
+        tiled, tiles = tiled_bed(p["initial_state"], lx, ly, int(p["n_grains"]))
+        bed = tiled if bed is None else bed
     if bed is None:
         bed = pour_bed(p, progress=progress)
     x_poured = np.array(bed["x"], float)
@@ -388,8 +400,8 @@ def build(preset="tiny", tau_star=DEFAULT_TAU_STAR, group="base", *, bed: dict |
           else developed_profile(p["initial_profile"], zc - z_b, u_star))
     vel = np.zeros((3, nx, ny, nz))
     vel[0] = u0[None, None, :]
-    vel += initial_perturbation(vel.shape, zr, d, p["perturbation"] * u_star, p["seed"])
-    lbm.initialize(velocity=vel)
+    du = initial_perturbation(vel.shape, zr, d, p["perturbation"] * u_star, p["seed"])
+    lbm.initialize(velocity=vel + du)
     coupled = CoupledModel(dem, lbm, CouplingParameters(n_sub=n_sub))
     n_steps = int(round(p["t_end"] / dt_f))
     every = p["sample_every"] or max(1, n_steps // 100)
@@ -409,6 +421,8 @@ def build(preset="tiny", tau_star=DEFAULT_TAU_STAR, group="base", *, bed: dict |
                  "pour_stop": bed.get("pour_stop", "given"),
                  "pour_time": bed.get("pour_time", np.nan),
                  "pour_wall_time": bed.get("pour_wall_time", np.nan)}
+    if tiles is not None:
+        run_.case["initial_state_source"] = apply_state(run_, p["initial_state"], tiles, du)
     return run_
 
 
@@ -487,7 +501,9 @@ def run(preset="tiny", tau_star=DEFAULT_TAU_STAR, group="base", checkpoint=None,
         "sides_model": "periodic" if c["sides"] == "periodic" else (
             f"DEM frictional planes at y = 0 and y = W (friction {SIDE_FRICTION}); LBM "
             f"{c['sides']} walls"),
-        "initial_fluid": describe_initial(c["initial_profile"]),
+        "initial_fluid": (describe_initial(c["initial_profile"]) if c["initial_state"] is None
+                          else describe_tiled(c["initial_state"],
+                                              c["initial_state_source"])),
         "pour": "dry, buoyant bed-normal gravity, DEM alone",
     }
     attrs["stress_parts"] = ("kinetic, contact (Love-Weber), fluid traction without its "
