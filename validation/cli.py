@@ -36,6 +36,9 @@ def _config_defaults(sub: argparse.ArgumentParser, command: str, path: str) -> d
             raise SystemExit(f"grainflow {command}: unknown key {key!r} in config file {path!r}; "
                              f"known keys: {', '.join(sorted(known))}")
         action = known[dest]
+        if isinstance(action, argparse._AppendAction):     # e.g. set = ["lx=16", "ly=8"]
+            out[dest] = [str(v) for v in (value if isinstance(value, list) else [value])]
+            continue
         if isinstance(value, list) and action.nargs is None:
             value = ",".join(str(v) for v in value)
         if action.type is not None and not isinstance(value, bool):

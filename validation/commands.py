@@ -3,7 +3,7 @@ errors as a table and write its dataset.
 
     grainflow validate --list
     grainflow validate CASE [--preset P] [-o FILE.nc] [--overwrite] [--checkpoint FILE]
-                            [--resume FILE]
+                            [--resume FILE] [--set KEY=VALUE ...]
 
 Cases that checkpoint (their ``run`` takes ``checkpoint`` and ``resume``) write a checkpoint
 every few minutes of wall time to ``--checkpoint`` (default ``CASE_PRESET.ckpt`` beside the
@@ -68,6 +68,36 @@ def error_table(errors: dict, tolerances: dict | None = None) -> str:
     return "\n".join(lines)
 
 
+_CLI_KEYS = ("checkpoint", "resume", "preset")
+
+
+def parse_settings(case: str, mod, settings) -> dict:
+    """``--set KEY=VALUE`` pairs as keyword arguments of ``mod.run``: each value is read as a
+    TOML value (``0.085``, ``6``, ``true``, ``[1.0, 4.0]``, ``"text"``), else taken as a
+    string (a path); a key the case's ``run`` does not take is refused with the allowed ones."""
+    import tomllib
+    sig = inspect.signature(mod.run)
+    named = [k for k, v in sig.parameters.items()
+             if v.kind in (v.POSITIONAL_OR_KEYWORD, v.KEYWORD_ONLY) and k not in _CLI_KEYS]
+    open_ = any(v.kind == v.VAR_KEYWORD for v in sig.parameters.values())
+    out = {}
+    for item in settings or ():
+        key, sep, value = item.partition("=")
+        key = key.strip().replace("-", "_")
+        if not sep or not key:
+            raise SystemExit(f"grainflow validate: --set {item!r}: must be KEY=VALUE")
+        if key in _CLI_KEYS:
+            raise SystemExit(f"grainflow validate: --set {key}: use the option --{key} instead")
+        if key not in named and not open_:
+            raise SystemExit(f"grainflow validate: --set {key}: case {case} takes "
+                             f"{', '.join(named) or 'no settings'}")
+        try:
+            out[key] = tomllib.loads(f"v = {value}")["v"]
+        except tomllib.TOMLDecodeError:
+            out[key] = value
+    return out
+
+
 def run_validate(args) -> int:
     if args.list:
         print(list_cases())
@@ -82,7 +112,7 @@ def run_validate(args) -> int:
     out = Path(args.output or f"{args.case}_{args.preset}.nc")
     if out.exists() and not args.overwrite:
         raise SystemExit(f"grainflow: {out} exists; use --overwrite to replace it")
-    kwargs = {}
+    kwargs = parse_settings(args.case, mod, args.set)
     if _resumable(mod):
         kwargs["checkpoint"] = Path(args.checkpoint or out.with_suffix(".ckpt"))
         kwargs["resume"] = Path(args.resume) if args.resume else None
@@ -93,7 +123,12 @@ def run_validate(args) -> int:
                          f"(its presets run in one go); drop --resume/--checkpoint")
     from continuum.cli import command_history
     from continuum.dataset import write_dataset
-    ds = mod.run(args.preset, **kwargs)
+    try:
+        ds = mod.run(args.preset, **kwargs)
+    except ValueError as exc:      # a bad --set value: the case's check names it
+        if not args.set:
+            raise
+        raise SystemExit(f"grainflow validate {args.case}: {exc}") from exc
     ds.attrs["history"] = ds.attrs.get("history", "") + "\n" + command_history("validate")
     errors = mod.compare(ds)
     for k, v in errors.items():
@@ -121,5 +156,9 @@ def register(subparsers) -> dict[str, argparse.ArgumentParser]:
     p.add_argument("--checkpoint", help="checkpoint file of a resumable case "
                                         "(default: the output with suffix .ckpt)")
     p.add_argument("--resume", metavar="CHECKPOINT", help="resume a resumable case from it")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="a parameter of the case's run (repeatable): tau_star, group, window "
+                        "or a preset override such as lx, n_grains, t_end, d_over_dx, "
+                        "initial_state; VALUE is read as TOML, else as a string")
     p.set_defaults(func=run_validate)
     return {"validate": p}

@@ -46,3 +46,39 @@ def test_error_table_marks_limits():
     t = commands.error_table({"a": 0.01, "b": 0.5}, {"a": 0.02, "b": 0.1})
     lines = t.splitlines()
     assert lines[1].endswith("ok") and lines[2].endswith("FAIL")
+
+
+def test_settings_are_read_as_toml_values_else_strings():
+    from validation.cases import wwf_bedload
+    got = commands.parse_settings("wwf_bedload", wwf_bedload,
+                                  ["tau_star=0.085", "lx=16", "window=[1.0, 4.0]",
+                                   "initial_state=runs/a.npz", "group=\"S010\"",
+                                   "progress=true"])
+    assert got == {"tau_star": 0.085, "lx": 16, "window": [1.0, 4.0],
+                   "initial_state": "runs/a.npz", "group": "S010", "progress": True}
+
+
+def test_bad_settings_are_refused_with_names():
+    with pytest.raises(SystemExit, match="takes no settings"):
+        main(["validate", "turbulent_channel", "--preset", "tiny", "--set", "lx=2"])
+    with pytest.raises(SystemExit, match="must be KEY=VALUE"):
+        main(["validate", "wwf_bedload", "--preset", "tiny", "--set", "lx"])
+    with pytest.raises(SystemExit, match="use the option --resume"):
+        main(["validate", "wwf_bedload", "--preset", "tiny", "--set", "resume=a.npz"])
+
+
+def test_a_bad_setting_value_names_the_parameter(tmp_path):
+    with pytest.raises(SystemExit, match=r"lx = -1: must be in \[2, 1000\]"):
+        main(["validate", "wwf_bedload", "--preset", "tiny", "-o", str(tmp_path / "w.nc"),
+              "--set", "lx=-1"])
+    with pytest.raises(SystemExit, match="overrides .*'no_such'.*not parameters"):
+        main(["validate", "wwf_bedload", "--preset", "tiny", "-o", str(tmp_path / "w.nc"),
+              "--set", "no_such=1"])
+
+
+def test_settings_from_a_config_file(tmp_path):
+    cfg = tmp_path / "c.toml"
+    cfg.write_text('[validate]\nset = ["lx=-1"]\n')
+    with pytest.raises(SystemExit, match=r"lx = -1: must be in"):
+        main(["validate", "wwf_bedload", "--preset", "tiny", "-o", str(tmp_path / "w.nc"),
+              "--config", str(cfg)])
