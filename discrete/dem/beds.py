@@ -50,20 +50,47 @@ def floor_layer(rng, lx, ly, d, tries=20000) -> np.ndarray:
     return np.column_stack([pts, np.zeros(len(pts))])
 
 
-def settle(model, *, tolerance=1e-7, check_every=200, min_time=0.0, max_time=10.0, progress=False) -> Simulation:
+def settle(model, *, tolerance=1e-7, check_every=200, min_time=0.0, max_time=10.0, progress=False,
+           exclude_rattlers=False) -> Simulation:
     """Run until ``KE / (N m g d) < tolerance`` (N mobile grains, m and d their means, g = |g|),
-    after ``min_time``; stops at ``max_time`` (then ``sim.stop_reason == 'stop_time'``)."""
+    after ``min_time``; stops at ``max_time`` (then ``sim.stop_reason == 'stop_time'``).
+
+    ``exclude_rattlers``: leave out of ``KE`` the free spheres with fewer than two sphere
+    contacts (rattlers: they carry no load; on a flat floor such a grain can roll for seconds,
+    since this contact law has no rolling resistance, spec section 1), as long as none of
+    them lies higher along ``-g`` than the highest load-bearing sphere (a grain still falling
+    onto the bed is not a rattler)."""
     mobile = ~model.immobile
     scale = mobile.sum() * model.mass[mobile].mean() * np.linalg.norm(model.gravity) * 2 * model.radius[mobile].mean()
     sim = Simulation(model, stop_time=model.time + max_time, progress=progress)
     t0 = model.time
 
     def check(s):
-        if s.model.time - t0 >= min_time and s.model.kinetic_energy() < tolerance * scale:
+        if s.model.time - t0 >= min_time and settled_energy(s.model, exclude_rattlers) < tolerance * scale:
             s.request_stop("settled")
 
     sim.add_callback(check, every=check_every, name="settled")
     return sim.run()
+
+
+def settled_energy(model, exclude_rattlers=False) -> float:
+    """The kinetic energy [J] :func:`settle` tests: all bodies', or without the rattlers
+    (free spheres with fewer than two sphere contacts, none above the load-bearing ones;
+    ``inf`` when a rattler is higher along ``-g`` than every load-bearing sphere)."""
+    ke = model.kinetic_energy_per_body()
+    if not exclude_rattlers:
+        return float(ke.sum())
+    loose = model.kind == 0
+    rattler = (model.contacts()[0][loose] < 2) & ~model.immobile[loose]
+    if not rattler.any():
+        return float(ke.sum())
+    up = -np.asarray(model.gravity, float) / np.linalg.norm(model.gravity)
+    height = model.x[loose] @ up
+    bearing = ~rattler
+    if not bearing.any() or height[rattler].max() > height[bearing].max():
+        return float("inf")
+    n_loose = int(loose.sum())
+    return float(ke[:n_loose][bearing].sum() + ke[n_loose:].sum())
 
 
 def save_bed(model, path, *, overwrite=False):

@@ -49,8 +49,14 @@ def test_poured_bed_packing_fraction_and_reload(tmp_path):
     """CI-sized pour: 400 grains in a periodic 8 d x 8 d box on a frictional floor."""
     lx = ly = 8 * D
     model = poured_bed(400, lx, ly, dt=8e-6)
-    sim = settle(model, tolerance=1e-6, check_every=250, min_time=0.1, max_time=2.0)
+    # rattlers (fewer than two sphere contacts) are left out of the rest test: on the flat
+    # floor one can roll for seconds (no rolling resistance in this law); a pour measured on
+    # an AMD EPYC host kept 3 of them rolling at 0.7 mm/s, KE 5.6e-6 of N m g d, while the
+    # load-bearing grains were at 1.7e-11
+    sim = settle(model, tolerance=1e-6, check_every=250, min_time=0.1, max_time=2.0,
+                 exclude_rattlers=True)
     assert sim.stop_reason == "settled"
+    assert (model.contacts()[0] < 2).mean() < 0.05
     phi, edges, core = core_packing(model, lx, ly, 12 * D, 4 * D)
     assert core.sum() >= 4
     phi_core = phi[core].mean()
@@ -139,3 +145,24 @@ def test_full_size_poured_bed_packing_fraction():
     assert sim.stop_reason == "settled"
     phi, edges, core = core_packing(model, lx, ly, 16 * D, 5 * D)
     assert 0.57 <= phi[core].mean() <= 0.64
+
+
+def test_a_falling_grain_is_not_a_rattler():
+    """Without contacts a grain is a rattler only below the load-bearing bed: a grain still in
+    flight above it keeps the bed unsettled (``settled_energy`` is infinite)."""
+    from discrete.dem.beds import settled_energy
+    lx = ly = 4 * D
+    model = poured_bed(48, lx, ly, dt=8e-6)
+    settle(model, tolerance=1e-6, check_every=250, min_time=0.05, max_time=0.5)
+    top = model.x[:, 2].max()
+    e_bed = settled_energy(model, exclude_rattlers=True)
+    assert np.isfinite(e_bed)
+    assert settled_energy(model) >= e_bed
+    z = model.contacts()[0]
+    i = int(np.argmax(np.where(z >= 2, model.x[:, 2], -np.inf)))   # a load-bearing grain
+    x = model.x.copy()
+    x[i, 2] = top + 3 * D                                           # lifted into flight
+    state = model.get_state()
+    state["x"] = x
+    model.set_state(state)
+    assert settled_energy(model, exclude_rattlers=True) == np.inf
