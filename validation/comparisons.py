@@ -15,8 +15,16 @@ same conditions; each ``plot_*`` writes a PNG.
 
 Only layers that carry grains and a positive granular pressure and shear rate are used
 (documented per function); nothing here tunes a closure.
+
+Command line (each writes the points as netCDF and a PNG)::
+
+    python -m validation.comparisons transport RUN.nc [RUN.nc ...] -o q.nc [--png q.png]
+    python -m validation.comparisons drag RUN.nc -o drag.nc [--png drag.png]
+    python -m validation.comparisons flow-rule RUN.nc -o mu.nc [--png mu.png]
 """
 from __future__ import annotations
+
+from pathlib import Path
 
 import numpy as np
 import xarray as xr
@@ -105,6 +113,7 @@ def transport_points(runs, *, slope: float, **continuum_kwargs) -> xr.Dataset:
     tau = np.array([float(r.attrs["tau_star"]) for r in runs])
     q = np.array([float(r.attrs["q_star"]) for r in runs])
     qs = np.array([float(r.attrs.get("q_star_std", np.nan)) for r in runs])
+    qe = np.array([float(r.attrs.get("q_star_standard_error", np.nan)) for r in runs])
     curve = transport_curve(list(tau), slopes=[slope], relations=False, **continuum_kwargs)
     qc = np.asarray(curve["q_star"].values, float)
     if not np.allclose(curve["tau_star"].values, tau, rtol=1e-3):
@@ -113,6 +122,8 @@ def transport_points(runs, *, slope: float, **continuum_kwargs) -> xr.Dataset:
         {"tau_star": ("case", tau, {"units": "1", "long_name": "Shields number"}),
          "q_star": ("case", q, {"units": "1", "long_name": "discrete q*"}),
          "q_star_std": ("case", qs, {"units": "1", "long_name": "std of q* over the window"}),
+         "q_star_standard_error": ("case", qe, {"units": "1", "long_name":
+                                               "batch-means standard error of the window mean"}),
          "q_star_continuum": ("case", qc, {"units": "1", "long_name": "two-phase solver q*"}),
          "q_star_ratio": ("case", q / qc, {"units": "1", "long_name": "discrete / continuum"})})
     return finish_dataset(res, title="Discrete q*(tau*) against the two-phase solver",
@@ -157,11 +168,56 @@ def plot_flow_rule_points(pts: xr.Dataset, path) -> None:
 def plot_transport_points(pts: xr.Dataset, path) -> None:
     plt = _figure()
     fig, ax = plt.subplots(figsize=(5, 4))
-    ax.errorbar(pts["tau_star"], pts["q_star"], yerr=pts["q_star_std"], fmt="ko",
-                label="discrete (std over window)")
+    err = pts["q_star_standard_error"] if "q_star_standard_error" in pts else None
+    if err is None or not np.isfinite(err).any():
+        err, what = pts["q_star_std"], "std over window"
+    else:
+        what = "standard error of the mean"
+    ax.errorbar(pts["tau_star"], pts["q_star"], yerr=err, fmt="ko", label=f"discrete ({what})")
     ax.plot(pts["tau_star"], pts["q_star_continuum"], "r^", label="two-phase solver")
     ax.set(xlabel="tau*", ylabel="q*", xscale="log", yscale="log")
     ax.legend()
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
+
+
+def main(argv=None) -> int:
+    import argparse
+
+    from continuum.dataset import write_dataset
+    ap = argparse.ArgumentParser(prog="python -m validation.comparisons",
+                                 description="Continuum-vs-discrete comparison points: a dataset "
+                                             "and a PNG")
+    ap.add_argument("kind", choices=("transport", "drag", "flow-rule"))
+    ap.add_argument("runs", nargs="+", help="homogenised discrete datasets (netCDF)")
+    ap.add_argument("-o", "--output", required=True, help="netCDF file of the points")
+    ap.add_argument("--png", help="figure (default: the output with suffix .png)")
+    ap.add_argument("--overwrite", action="store_true")
+    a = ap.parse_args(argv)
+    runs = [xr.load_dataset(r) for r in a.runs]
+    if a.kind == "transport":
+        slopes = {float(r.attrs.get("slope", np.nan)) for r in runs}
+        if len(slopes) != 1 or not all(np.isfinite(list(slopes))):
+            raise SystemExit(f"transport: the runs must share one slope attribute, got {sorted(slopes)}")
+        pts, plot = transport_points(runs, slope=slopes.pop()), plot_transport_points
+    else:
+        if len(runs) != 1:
+            raise SystemExit(f"{a.kind}: takes one run, got {len(runs)}")
+        pts, plot = ((drag_points(runs[0]), plot_drag_points) if a.kind == "drag"
+                     else (flow_rule_points(runs[0]), plot_flow_rule_points))
+    pts.attrs["sources"] = ", ".join(a.runs)
+    write_dataset(pts, a.output, overwrite=a.overwrite)
+    png = a.png or str(Path(a.output).with_suffix(".png"))
+    plot(pts, png)
+    print(f"wrote {a.output} and {png}")
+    if a.kind == "transport":
+        for i in range(pts.sizes["case"]):
+            print(f"tau* {float(pts.tau_star[i]):.4f}  q* {float(pts.q_star[i]):.5f} +- "
+                  f"{float(pts.q_star_standard_error[i]):.5f}  two-phase "
+                  f"{float(pts.q_star_continuum[i]):.5f}  ratio {float(pts.q_star_ratio[i]):.3f}")
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())

@@ -65,3 +65,24 @@ def test_transport_points_beside_the_solver(tmp_path):
     assert pts["q_star_continuum"].values[1] > pts["q_star_continuum"].values[0]
     C.plot_transport_points(pts, tmp_path / "q.png")
     assert (tmp_path / "q.png").exists()
+
+
+def test_command_line_writes_points_and_png(tmp_path):
+    paths = []
+    for t, q in ((0.085, 0.02), (0.12, 0.05)):
+        p = tmp_path / f"run{t}.nc"
+        xr.Dataset(attrs={"tau_star": t, "q_star": q, "q_star_std": 0.5 * q,
+                          "q_star_standard_error": 0.1 * q, "slope": 0.016}).to_netcdf(p)
+        paths.append(str(p))
+    out = tmp_path / "q.nc"
+    assert C.main(["transport", *paths, "-o", str(out)]) == 0
+    pts = xr.load_dataset(out)
+    assert np.allclose(pts["q_star_standard_error"], [0.002, 0.005])
+    assert (tmp_path / "q.png").exists()
+    _profile().to_netcdf(tmp_path / "prof.nc")
+    assert C.main(["drag", str(tmp_path / "prof.nc"), "-o", str(tmp_path / "d.nc")]) == 0
+    assert np.allclose(xr.load_dataset(tmp_path / "d.nc")["ratio_beetstra_mobile"], 1.0)
+    other = tmp_path / "other.nc"
+    xr.Dataset(attrs={"tau_star": 0.1, "q_star": 0.1, "slope": 0.03}).to_netcdf(other)
+    with pytest.raises(SystemExit, match="share one slope"):
+        C.main(["transport", paths[0], str(other), "-o", str(tmp_path / "x.nc")])
