@@ -336,7 +336,7 @@ def build(preset="tiny", tau_star=DEFAULT_TAU_STAR, group="base", *, bed: dict |
     lx, ly = p["lx"] * d, p["ly"] * d
     tiles = None
     if p["initial_state"] is not None:     # (on a resume the bed comes from the checkpoint)
-        tiled, tiles = tiled_bed(p["initial_state"], lx, ly, int(p["n_grains"]))
+        tiled, tiles, source = tiled_bed(p["initial_state"], lx, ly, int(p["n_grains"]))
         bed = tiled if bed is None else bed
     if bed is None:
         bed = pour_bed(p, progress=progress)
@@ -422,7 +422,7 @@ def build(preset="tiny", tau_star=DEFAULT_TAU_STAR, group="base", *, bed: dict |
                  "pour_time": bed.get("pour_time", np.nan),
                  "pour_wall_time": bed.get("pour_wall_time", np.nan)}
     if tiles is not None:
-        run_.case["initial_state_source"] = apply_state(run_, p["initial_state"], tiles, du)
+        run_.case["initial_state_source"] = apply_state(run_, source, p["initial_state"], tiles, du)
     return run_
 
 

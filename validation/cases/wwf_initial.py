@@ -27,13 +27,17 @@ def log_law(z_rel, d, u_star) -> np.ndarray:
     return u_star / KAPPA * np.log1p(zr / (d / 30.0))
 
 
-def check_profile_source(value) -> None:
-    """``initial_profile`` must be None or the path of an existing netCDF file."""
+def check_source_file(name: str, value, what: str) -> None:
+    """Override ``name`` must be None or the path of an existing file (``what`` it should be)."""
     if value is None:
         return
     if not isinstance(value, (str, Path)) or not Path(value).is_file():
-        raise ValueError(f"initial_profile = {value!r}: must be None (the log law) or the path "
-                         "of an existing WWF dataset (netCDF)")
+        raise ValueError(f"{name} = {value!r}: must be None or the path of an existing {what}")
+
+
+def check_profile_source(value) -> None:
+    """``initial_profile`` must be None (the log law) or the path of an existing netCDF file."""
+    check_source_file("initial_profile", value, "WWF dataset (netCDF; None: the log law)")
 
 
 def developed_profile(source, z_rel, u_star) -> np.ndarray:

@@ -28,14 +28,12 @@ import numpy as np
 from discrete.lbm.lattice import C, equilibrium
 from discrete.simulation import load_checkpoint
 
+from .wwf_initial import check_source_file
+
 
 def check_state_source(value) -> None:
     """``initial_state`` must be None or the path of an existing checkpoint (``.npz``)."""
-    if value is None:
-        return
-    if not isinstance(value, (str, Path)) or not Path(value).is_file():
-        raise ValueError(f"initial_state = {value!r}: must be None or the path of an existing "
-                         "WWF checkpoint (.npz)")
+    check_source_file("initial_state", value, "WWF checkpoint (.npz)")
 
 
 def _box_tiles(st, lx, ly, n_grains):
@@ -57,9 +55,10 @@ def _box_tiles(st, lx, ly, n_grains):
     return fits[0]
 
 
-def tiled_bed(path, lx, ly, n_grains) -> tuple[dict, tuple[int, int]]:
+def tiled_bed(path, lx, ly, n_grains) -> tuple[dict, tuple[int, int], dict]:
     """The source's poured bed copied into ``kx x ky`` tiles (tile-major order, then the floor
-    grains likewise), in the form :func:`wwf_bedload.build` takes as ``bed``."""
+    grains likewise), in the form :func:`wwf_bedload.build` takes as ``bed``; the tile counts;
+    the source's checkpoint state (for :func:`apply_state`)."""
     st = load_checkpoint(path)
     kx, ky = _box_tiles(st, lx, ly, n_grains)
     lt = np.array([lx / kx, ly / ky, 0.0])
@@ -74,7 +73,7 @@ def tiled_bed(path, lx, ly, n_grains) -> tuple[dict, tuple[int, int]]:
            "pour_time": float(st["run_setup_pour_time"]),
            "pour_wall_time": float(st["run_setup_pour_wall_time"]),
            "pour_stop": f"tiled {kx} x {ky} from {Path(path).resolve()}"}
-    return bed, (kx, ky)
+    return bed, (kx, ky), st
 
 
 def _tile_spheres(a, n_free, tiles, offset=None):
@@ -82,16 +81,15 @@ def _tile_spheres(a, n_free, tiles, offset=None):
     tile in the order :func:`tiled_bed` gives; ``offset(k)`` is added to tile ``k``'s rows."""
     a = np.asarray(a, float)
     k = range(tiles)
-    add = (lambda i: offset(i)) if offset is not None else (lambda i: 0.0)
+    add = offset or (lambda i: 0.0)
     return np.concatenate([a[:n_free] + add(i) for i in k] + [a[n_free:] + add(i) for i in k])
 
 
-def apply_state(run_, path, tiles, perturbation=None) -> dict:
-    """Put the tiled state of checkpoint ``path`` into the freshly built
-    :class:`~discrete.coupling.sampled_run.SampledRun` ``run_`` (tile counts ``tiles``);
-    ``perturbation``: an SI velocity field ``(3,) + shape`` added to the fluid, or None.
-    Returns provenance (the source's time and iteration)."""
-    st = load_checkpoint(path)
+def apply_state(run_, st, path, tiles, perturbation=None) -> dict:
+    """Put the tiled state ``st`` (checkpoint ``path``, as :func:`tiled_bed` returns it) into
+    the freshly built :class:`~discrete.coupling.sampled_run.SampledRun` ``run_`` (tile counts
+    ``tiles``); ``perturbation``: an SI velocity field ``(3,) + shape`` added to the fluid, or
+    None.  Returns provenance (the source's time and iteration)."""
     kx, ky = tiles
     cpl = run_.coupled
     dem, lbm = cpl.dem, cpl.lbm
