@@ -123,24 +123,26 @@ def _gather(cohesion, P, start, nbr, code, shifts, hist, rcoh, nm, uniform, i, k
     """The acting pairs (touching, or within the cohesion reach) among list entries
     ``ka:kb`` (rows from ``i`` on), packed into the batch: ``A`` rows ``del`` (3), ``rsq``,
     ``radsum``, ``vr`` (3), ``ws`` (3), ``meff``, history (3); their list entries ``kk``, rows
-    ``ii`` and material pairs ``mp``.  Returns the count.
-
-    Two passes.  The first makes the distance test of every entry: it writes the entry's
-    geometry and advances the count by the test (no branch to mispredict), and it clears
-    the history of every entry that does not act.  The second fills in the motion, masses
-    and histories of the acting pairs only (on a settled bed 62 % of the entries), so the
-    velocity loads and stores of the others are not made; on the 2884-grain bed this
-    made the pair pass 5 % faster on one thread.  The values are the same as one pass
-    (bit for bit)."""
+    ``ii`` and material pairs ``mp``.  Every entry is written and the count advanced by the
+    test (no branch to mispredict); every history is cleared (:func:`_scatter` stores the
+    acting ones back).  Returns the count."""
     rcsq = rcoh * rcoh
     coh = cohesion_active(cohesion)
     n = 0
     row = i
-    while row < P.shape[0] and start[row] < kb:  # the distance test of every entry
+    while row < P.shape[0] and start[row] < kb:
         xi0 = P[row, 0]
         xi1 = P[row, 1]
         xi2 = P[row, 2]
         radi = P[row, 3]
+        ci = int(P[row, 11])
+        vi0 = P[row, 4]  # the row's own values, loaded once (the stores below may alias P
+        vi1 = P[row, 5]  # for all the compiler knows, so it would reload them per entry)
+        vi2 = P[row, 6]
+        wi0 = radi * P[row, 8]
+        wi1 = radi * P[row, 9]
+        wi2 = radi * P[row, 10]
+        mi = P[row, 7]
         for k in range(max(start[row], ka), min(start[row + 1], kb)):
             j = nbr[k]
             c = code[k]
@@ -148,45 +150,36 @@ def _gather(cohesion, P, start, nbr, code, shifts, hist, rcoh, nm, uniform, i, k
             dely = xi1 - P[j, 1] + shifts[c, 1]
             delz = xi2 - P[j, 2] + shifts[c, 2]
             rsq = delx * delx + dely * dely + delz * delz
-            radsum = radi + P[j, 3]
+            radj = P[j, 3]
+            radsum = radi + radj
+            cj = int(P[j, 11])
             A[0, n] = delx
             A[1, n] = dely
             A[2, n] = delz
             A[3, n] = rsq
             A[4, n] = radsum
+            A[5, n] = vi0 - P[j, 4]
+            A[6, n] = vi1 - P[j, 5]
+            A[7, n] = vi2 - P[j, 6]
+            A[8, n] = wi0 + radj * P[j, 8]
+            A[9, n] = wi1 + radj * P[j, 9]
+            A[10, n] = wi2 + radj * P[j, 10]
+            if uniform < 0:
+                A[11, n] = pair_meff(mi, P[j, 7], ci & 1, cj & 1)
+                mp[n] = (ci >> 1) * nm + (cj >> 1)
+            A[12, n] = hist[k, 0]
+            A[13, n] = hist[k, 1]
+            A[14, n] = hist[k, 2]
+            hist[k, 0] = 0.0
+            hist[k, 1] = 0.0
+            hist[k, 2] = 0.0
             kk[n] = k
             ii[n] = row
             acting = rsq < radsum * radsum
             if coh:
                 acting = acting or rsq < rcsq
-            h0 = hist[k, 0]  # kept for an acting pair (its history is read below), else cleared
-            h1 = hist[k, 1]
-            h2 = hist[k, 2]
-            hist[k, 0] = h0 if acting else 0.0
-            hist[k, 1] = h1 if acting else 0.0
-            hist[k, 2] = h2 if acting else 0.0
             n += 1 if acting else 0
         row += 1
-    for m in range(n):  # the motion and history of the acting ones
-        k = kk[m]
-        row = ii[m]
-        j = nbr[k]
-        radi = P[row, 3]
-        radj = P[j, 3]
-        A[5, m] = P[row, 4] - P[j, 4]
-        A[6, m] = P[row, 5] - P[j, 5]
-        A[7, m] = P[row, 6] - P[j, 6]
-        A[8, m] = radi * P[row, 8] + radj * P[j, 8]
-        A[9, m] = radi * P[row, 9] + radj * P[j, 9]
-        A[10, m] = radi * P[row, 10] + radj * P[j, 10]
-        if uniform < 0:
-            ci = int(P[row, 11])
-            cj = int(P[j, 11])
-            A[11, m] = pair_meff(P[row, 7], P[j, 7], ci & 1, cj & 1)
-            mp[m] = (ci >> 1) * nm + (cj >> 1)
-        A[12, m] = hist[k, 0]  # (:func:`_scatter` stores the new one)
-        A[13, m] = hist[k, 1]
-        A[14, m] = hist[k, 2]
     return n
 
 
