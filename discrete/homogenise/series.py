@@ -46,3 +46,43 @@ def half_difference(q) -> float:
     if h < 1 or q.mean() == 0:
         return float("nan")
     return float((q[q.size - h:].mean() - q[:h].mean()) / abs(q.mean()))
+
+
+def integrated_autocorrelation_time(q, dt: float, c: float = 5.0) -> float:
+    """Integrated autocorrelation time ``dt (1/2 + sum_k rho_k)`` of the series ``q``
+    sampled every ``dt`` (s), with Sokal's automatic window: the sum runs to the first lag
+    ``M >= c tau(M)`` (Sokal 1997, "Monte Carlo methods in statistical mechanics", eq. 3.19).
+    The variance of a window mean of length ``T >> tau`` is ``2 tau var(q) / T``.  A series
+    shorter than a few ``tau`` underestimates it (its slow excursions are not sampled)."""
+    q = np.asarray(q, float)
+    if not dt > 0 or not math.isfinite(dt):
+        raise ValueError(f"dt = {dt!r}: must be a positive number of seconds")
+    if not c >= 1:
+        raise ValueError(f"c = {c!r}: the window factor must be >= 1 (Sokal: 4-10)")
+    if q.size < 8 or not np.all(np.isfinite(q)):
+        raise ValueError(f"q: {q.size} samples, all finite needed, at least 8")
+    x = q - q.mean()
+    if not np.any(x):
+        raise ValueError("q is constant: no autocorrelation time")
+    f = np.fft.rfft(x, 2 * x.size)
+    acf = np.fft.irfft(f * np.conj(f))[:x.size]
+    rho = acf / acf[0]
+    tau = 0.5 + np.cumsum(rho[1:])           # tau(M) for M = 1, 2, ...
+    m = np.arange(1, x.size)
+    stop = np.flatnonzero(m >= c * tau)
+    return float(dt * tau[stop[0] if stop.size else -1])
+
+
+def window_for_error(q, dt: float, relative_error: float) -> float:
+    """Window length (s) whose mean of ``q`` has the standard error ``relative_error``
+    times the mean: ``2 tau var(q) / (relative_error mean)^2`` with ``tau`` from
+    :func:`integrated_autocorrelation_time` (the series' own statistics, so it is only as
+    good as the series is long)."""
+    if not 0 < relative_error < 1:
+        raise ValueError(f"relative_error = {relative_error!r}: must lie in (0, 1)")
+    q = np.asarray(q, float)
+    tau = integrated_autocorrelation_time(q, dt)
+    mean = q.mean()
+    if mean == 0:
+        raise ValueError("q has zero mean: a relative error is undefined")
+    return float(2.0 * tau * q.var() / (relative_error * mean) ** 2)

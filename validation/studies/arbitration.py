@@ -13,7 +13,10 @@ says.  ``bed`` and ``bal`` are the momentum balance over the window
 (:func:`validation.cases.wwf_comparison.stress_balance`): the total shear stress at the bed
 surface over ``rho_f g S h``, and the rms departure of the column's stress from the steady
 linear profile.  Runs compare only where both are in balance (``bed`` near 1, ``bal``
-small): a box still passing down its initial momentum overstresses its bed.
+small): a box still passing down its initial momentum overstresses its bed.  ``tau_q`` is
+the integrated autocorrelation time of ``q*`` over the window (s) and ``T_10%`` the window
+length (s) its mean would need for a 10 % standard error
+(:func:`~discrete.homogenise.series.window_for_error`): how far the run is from arbitrating.
 """
 from __future__ import annotations
 
@@ -22,7 +25,8 @@ import math
 
 import xarray as xr
 
-from discrete.homogenise.series import batch_means_error, half_difference, window_values
+from discrete.homogenise.series import (batch_means_error, half_difference, integrated_autocorrelation_time,
+                                        window_for_error, window_values)
 from validation.cases.wwf_comparison import stress_balance
 
 
@@ -40,7 +44,20 @@ def summary(ds: xr.Dataset) -> dict:
                              else math.nan),
             "balance": stress_balance(ds),
             "window": (float(ds.attrs["averaging_window_start"]),
-                       float(ds.attrs["averaging_window_end"]))}
+                       float(ds.attrs["averaging_window_end"])),
+            **_correlation(q, ds)}
+
+
+def _correlation(q, ds) -> dict:
+    """The window's autocorrelation time of ``q*`` and the window length its mean would
+    need for a 10 % standard error (NaN where the window is too short or ``q*`` constant)."""
+    t = ds["time"].values
+    try:
+        dt = float(t[1] - t[0])
+        return {"q_star_tau_int": integrated_autocorrelation_time(q, dt),
+                "window_for_10_percent": window_for_error(q, dt, 0.10)}
+    except (ValueError, IndexError):
+        return {"q_star_tau_int": math.nan, "window_for_10_percent": math.nan}
 
 
 def difference(a: dict, b: dict) -> tuple[float, float]:
@@ -90,7 +107,8 @@ def main(argv=None):
                   for p, r in zip(a.runs, rows)]
         print("wrote", plot(datasets, labels, a.png))
     print(f"{'run':<40} {'d/dx':>4} {'L x W [d]':>10} {'grains':>6} {'tau*':>6} "
-          f"{'q*':>8} {'+-':>7} {'vs ref':>8} {'+-':>6} {'U_b':>6} {'drift':>6} {'bed':>5} {'bal':>5}  window")
+          f"{'q*':>8} {'+-':>7} {'vs ref':>8} {'+-':>6} {'U_b':>6} {'drift':>6} {'bed':>5} {'bal':>5} "
+          f"{'tau_q':>6} {'T_10%':>6}  window")
     for i, (path, r) in enumerate(zip(a.runs, rows)):
         dv, de = difference(rows[0], r)
         vs = f"{dv:>+8.3f} {de:>6.3f}" if i else f"{'ref':>8} {'':>6}"
@@ -98,7 +116,8 @@ def main(argv=None):
               f"{r['domain_d'][0]:>4.0f} x {r['domain_d'][1]:<3.0f} {r['n_grains']:>6} "
               f"{r['tau_star_realised']:>6.4f} {r['q_star']:>8.5f} {r['q_star_error']:>7.5f} "
               f"{vs} {r['u_bulk']:>6.3f} {r['u_bulk_drift']:>+6.3f} {r['balance'][0]:>5.2f} "
-              f"{r['balance'][1]:>5.2f}  {r['window'][0]:.2f}-{r['window'][1]:.2f} s")
+              f"{r['balance'][1]:>5.2f} {r['q_star_tau_int']:>6.3f} {r['window_for_10_percent']:>6.0f}  "
+              f"{r['window'][0]:.2f}-{r['window'][1]:.2f} s")
 
 
 if __name__ == "__main__":

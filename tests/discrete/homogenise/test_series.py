@@ -30,3 +30,40 @@ def test_q_star_standard_error_by_batch_means():
         batch_means_error(np.ones(10), blocks=1)
     with pytest.raises(ValueError, match="3 samples"):
         batch_means_error(np.ones(3))
+
+
+def _ar1(rng, a, n, mean=1.0, scale=0.3):
+    e = rng.normal(0.0, scale * np.sqrt(1 - a * a), n)
+    x = np.empty(n)
+    x[0] = rng.normal(0.0, scale)
+    for i in range(1, n):
+        x[i] = a * x[i - 1] + e[i]
+    return mean + x
+
+
+def test_integrated_autocorrelation_time_of_an_ar1_series():
+    from discrete.homogenise.series import integrated_autocorrelation_time
+    rng = np.random.default_rng(5)
+    dt = 0.01
+    for a in (0.0, 0.8, 0.95):
+        exact = dt * (1 + a) / (2 * (1 - a))       # dt (1/2 + sum_k a^k)
+        est = integrated_autocorrelation_time(_ar1(rng, a, 200_000), dt)
+        assert abs(est / exact - 1) < 0.08, (a, est, exact)
+    with pytest.raises(ValueError, match="dt = -1"):
+        integrated_autocorrelation_time(np.arange(20.0), -1)
+    with pytest.raises(ValueError, match="constant"):
+        integrated_autocorrelation_time(np.ones(20), 0.1)
+
+
+def test_window_for_error_gives_that_error():
+    """Windows of the predicted length, drawn independently, have window means that scatter
+    by the asked relative error."""
+    from discrete.homogenise.series import window_for_error
+    rng = np.random.default_rng(9)
+    dt, a = 0.01, 0.9
+    T = window_for_error(_ar1(rng, a, 100_000), dt, 0.02)
+    n = int(round(T / dt))
+    means = [_ar1(rng, a, n).mean() for _ in range(300)]
+    assert abs(np.std(means) / 0.02 - 1) < 0.15, (np.std(means), n)
+    with pytest.raises(ValueError, match="relative_error = 0"):
+        window_for_error(np.arange(20.0), dt, 0)
