@@ -90,8 +90,8 @@ def ranked_kick_drift(P, Pn, s, f0, f1, f2, t0, t1, t2, dt, dtf, dtfrot, x_build
     and drift (the arithmetic of :func:`_kick_drift`, in registers: one division of each
     kind, one store per column); returns the squared displacement since the build (0
     without ``drift``).  :func:`discrete.dem.walls.close_step_ranked` has this arithmetic
-    written out in its loop (called from there, this ran at half the speed); a change here
-    goes there too."""
+    written out in its loop (inlined there with its array arguments, this ran at half the
+    speed); a change here goes there too."""
     m = P[s, 7]
     r = P[s, 3]
     dtfm = dtf / m
