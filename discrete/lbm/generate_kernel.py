@@ -44,14 +44,16 @@ def main() -> str:
     L.append("r2 = om * rho * (1.0 / 36.0)")
     L.append("q1 = om_m * rho * (1.0 / 18.0)")
     L.append("q2 = om_m * rho * (1.0 / 36.0)")
-    L.append("store_dst(fd, _U(st[0] + z), (1.0 - om) * f0 + r0 * base - (1.0 / 3.0) * fo * ug, 0)")
+    # sol = 1, keep = 0: a solid node stores the rest equilibrium w_i (kernels._pair)
+    L.append("keep = 1.0 - sol")
+    L.append("store_dst(fd, _U(st[0] + z), keep * ((1.0 - om) * f0 + r0 * base - (1.0 / 3.0) * fo * ug) + sol * (1.0 / 3.0), 0)")
     for i in range(1, 19, 2):
         k = 1 if i < 7 else 2
         cu = " + ".join(f"u{'xyz'[a]}" if C[i, a] > 0 else f"-u{'xyz'[a]}" for a in range(3) if C[i, a])
         cg = " + ".join(f"g{'xyz'[a]}" if C[i, a] > 0 else f"-g{'xyz'[a]}" for a in range(3) if C[i, a])
         w = "(1.0 / 18.0)" if k == 1 else "(1.0 / 36.0)"
         L.append(f"_pair(fd, st[{i}] + z, st[{i + 1}] + z, {i}, {i + 1}, f{i}, f{i + 1}, {cu}, {cg}, r{k}, q{k}, {w}, fo, "
-                 f"fo_m, ug, base, a, b)".replace("+ -", "- "))
+                 f"fo_m, ug, base, a, b, keep, sol)".replace("+ -", "- "))
     return "\n".join(I + ln for ln in L)
 
 

@@ -39,20 +39,22 @@ JIT = dict(cache=True, fastmath=True, error_model="numpy")
 
 
 @nb.njit(inline="always", **JIT)
-def _pair(fd, di, dj, i, j, fi, fj, cu, cg, r, r_m, w, fo, fo_m, ug, base, a, b):
+def _pair(fd, di, dj, i, j, fi, fj, cu, cg, r, r_m, w, fo, fo_m, ug, base, a, b, keep, sol):
     """Collide the opposite pair ``i``, ``j = i + 1`` (``cu = c_i . u``, ``cg = c_i . g``)
     and store the results at the flat offsets ``di`` and ``dj``: the equilibrium and Guo
     terms split into parts even (relaxed with ``om``: ``r``, ``fo``) and odd (``om_m``:
     ``r_m``, ``fo_m``) in ``c_i``; ``a = 1 - (om + om_m) / 2`` and ``b = (om_m - om) / 2``
-    act on the populations (BGK: ``om_m = om``, ``b = 0``)."""
+    act on the populations (BGK: ``om_m = om``, ``b = 0``).  ``keep``, ``sol``: 1 and 0 on
+    a fluid node, 0 and 1 on a solid one, which stores the rest equilibrium ``w`` instead
+    (exactly, as products with 0 and 1 are; a select here stops the loop vectorising)."""
     sym = r * (base + 4.5 * cu * cu) + w * fo * (3.0 * cu * cg - ug)
     asy = 3.0 * r_m * cu + w * fo_m * cg
-    store_dst(fd, _U(di), a * fi + b * fj + sym + asy, i)
-    store_dst(fd, _U(dj), a * fj + b * fi + sym - asy, j)
+    store_dst(fd, _U(di), keep * (a * fi + b * fj + sym + asy) + sol * w, i)
+    store_dst(fd, _U(dj), keep * (a * fj + b * fi + sym - asy) + sol * w, j)
 
 
 @nb.njit(inline="always", **JIT)
-def _node(fs, fd, ld, st, z, tau0, csmag2, gx, gy, gz, lam, trt):
+def _node(fs, fd, ld, st, z, tau0, csmag2, gx, gy, gz, lam, trt, sol):
     f0 = load_src(fs, _U(ld[0] + z))
     f1 = load_src(fs, _U(ld[1] + z))
     f2 = load_src(fs, _U(ld[2] + z))
@@ -101,16 +103,17 @@ def _node(fs, fd, ld, st, z, tau0, csmag2, gx, gy, gz, lam, trt):
     r2 = om * rho * (1.0 / 36.0)
     q1 = om_m * rho * (1.0 / 18.0)
     q2 = om_m * rho * (1.0 / 36.0)
-    store_dst(fd, _U(st[0] + z), (1.0 - om) * f0 + r0 * base - (1.0 / 3.0) * fo * ug, 0)
-    _pair(fd, st[1] + z, st[2] + z, 1, 2, f1, f2, ux, gx, r1, q1, (1.0 / 18.0), fo, fo_m, ug, base, a, b)
-    _pair(fd, st[3] + z, st[4] + z, 3, 4, f3, f4, uy, gy, r1, q1, (1.0 / 18.0), fo, fo_m, ug, base, a, b)
-    _pair(fd, st[5] + z, st[6] + z, 5, 6, f5, f6, uz, gz, r1, q1, (1.0 / 18.0), fo, fo_m, ug, base, a, b)
-    _pair(fd, st[7] + z, st[8] + z, 7, 8, f7, f8, ux + uy, gx + gy, r2, q2, (1.0 / 36.0), fo, fo_m, ug, base, a, b)
-    _pair(fd, st[9] + z, st[10] + z, 9, 10, f9, f10, ux - uy, gx - gy, r2, q2, (1.0 / 36.0), fo, fo_m, ug, base, a, b)
-    _pair(fd, st[11] + z, st[12] + z, 11, 12, f11, f12, ux + uz, gx + gz, r2, q2, (1.0 / 36.0), fo, fo_m, ug, base, a, b)
-    _pair(fd, st[13] + z, st[14] + z, 13, 14, f13, f14, ux - uz, gx - gz, r2, q2, (1.0 / 36.0), fo, fo_m, ug, base, a, b)
-    _pair(fd, st[15] + z, st[16] + z, 15, 16, f15, f16, uy + uz, gy + gz, r2, q2, (1.0 / 36.0), fo, fo_m, ug, base, a, b)
-    _pair(fd, st[17] + z, st[18] + z, 17, 18, f17, f18, uy - uz, gy - gz, r2, q2, (1.0 / 36.0), fo, fo_m, ug, base, a, b)
+    keep = 1.0 - sol
+    store_dst(fd, _U(st[0] + z), keep * ((1.0 - om) * f0 + r0 * base - (1.0 / 3.0) * fo * ug) + sol * (1.0 / 3.0), 0)
+    _pair(fd, st[1] + z, st[2] + z, 1, 2, f1, f2, ux, gx, r1, q1, (1.0 / 18.0), fo, fo_m, ug, base, a, b, keep, sol)
+    _pair(fd, st[3] + z, st[4] + z, 3, 4, f3, f4, uy, gy, r1, q1, (1.0 / 18.0), fo, fo_m, ug, base, a, b, keep, sol)
+    _pair(fd, st[5] + z, st[6] + z, 5, 6, f5, f6, uz, gz, r1, q1, (1.0 / 18.0), fo, fo_m, ug, base, a, b, keep, sol)
+    _pair(fd, st[7] + z, st[8] + z, 7, 8, f7, f8, ux + uy, gx + gy, r2, q2, (1.0 / 36.0), fo, fo_m, ug, base, a, b, keep, sol)
+    _pair(fd, st[9] + z, st[10] + z, 9, 10, f9, f10, ux - uy, gx - gy, r2, q2, (1.0 / 36.0), fo, fo_m, ug, base, a, b, keep, sol)
+    _pair(fd, st[11] + z, st[12] + z, 11, 12, f11, f12, ux + uz, gx + gz, r2, q2, (1.0 / 36.0), fo, fo_m, ug, base, a, b, keep, sol)
+    _pair(fd, st[13] + z, st[14] + z, 13, 14, f13, f14, ux - uz, gx - gz, r2, q2, (1.0 / 36.0), fo, fo_m, ug, base, a, b, keep, sol)
+    _pair(fd, st[15] + z, st[16] + z, 15, 16, f15, f16, uy + uz, gy + gz, r2, q2, (1.0 / 36.0), fo, fo_m, ug, base, a, b, keep, sol)
+    _pair(fd, st[17] + z, st[18] + z, 17, 18, f17, f18, uy - uz, gy - gz, r2, q2, (1.0 / 36.0), fo, fo_m, ug, base, a, b, keep, sol)
 
 
 @nb.njit(inline="always", **JIT)
@@ -176,17 +179,28 @@ def _offsets(p, sf, mode):
     return _swap(_planes(_swap(p), sf)), _planes(_swap(p), sf)
 
 
+@nb.njit(inline="always", **JIT)
+def _solid_flag(owner, k, masked):
+    """1.0 where node ``k`` is solid (``owner[k] != -1``) and ``masked``, else 0.0."""
+    if masked:
+        return 0.0 if load_src(owner, _U(k)) == -1 else 1.0
+    return 0.0
+
+
 @nb.njit(**JIT)
-def _row_end(fs, fd, p, z, nz, sf, mode, tau0, csmag2, gx, gy, gz, lam, trt):
+def _row_end(fs, fd, owner, p, z, nz, sf, mode, tau0, csmag2, gx, gy, gz, lam, trt, masked):
     """Node z (0 or nz - 1) of a row, where the z-neighbours wrap around (scalar path)."""
     ld, st = _offsets(_wrap_z(p, z, nz), sf, mode)
-    _node(fs, fd, ld, st, 0, tau0, csmag2, gx, gy, gz, lam, trt)
+    sol = _solid_flag(owner, p[0] + z, masked)
+    _node(fs, fd, ld, st, 0, tau0, csmag2, gx, gy, gz, lam, trt, sol)
 
 
 @nb.njit(inline="always", **JIT)
-def _sweep(fs, fd, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam, trt, mode):
-    """The node loop; inlined into the entry points below, so ``trt`` and ``mode`` are
-    compile-time constants there (the BGK kernel carries no TRT arithmetic)."""
+def _sweep(fs, fd, owner, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam, trt, mode, masked):
+    """The node loop; inlined into the entry points below, so ``trt``, ``mode`` and
+    ``masked`` are compile-time constants there (the BGK kernel carries no TRT arithmetic).
+    ``masked``: nodes with ``owner != -1`` (solid: walls, particles) store the rest
+    equilibrium instead of their collision (what :func:`reset_solid` does after a step)."""
     sq = ny * nz
     sf = nx * sq
     for x in nb.prange(nx):
@@ -196,12 +210,18 @@ def _sweep(fs, fd, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam, trt, mode):
             ym = y - 1 if y > 0 else ny - 1
             yp = y + 1 if y < ny - 1 else 0
             p = _positions(x, xm, xp, y, ym, yp, sq, nz)
-            _row_end(fs, fd, p, 0, nz, sf, mode, tau0, csmag2, gx, gy, gz, lam, trt)
+            _row_end(fs, fd, owner, p, 0, nz, sf, mode, tau0, csmag2, gx, gy, gz, lam, trt,
+                     masked)
             ld, st = _offsets(p, sf, mode)
             for z in range(1, nz - 1):
-                _node(fs, fd, ld, st, z, tau0, csmag2, gx, gy, gz, lam, trt)
+                sol = _solid_flag(owner, p[0] + z, masked)
+                _node(fs, fd, ld, st, z, tau0, csmag2, gx, gy, gz, lam, trt, sol)
             if nz > 1:
-                _row_end(fs, fd, p, nz - 1, nz, sf, mode, tau0, csmag2, gx, gy, gz, lam, trt)
+                _row_end(fs, fd, owner, p, nz - 1, nz, sf, mode, tau0, csmag2, gx, gy, gz, lam,
+                         trt, masked)
+
+
+_NO_OWNER = np.zeros(0, np.int32)
 
 
 @nb.njit(parallel=True, **JIT)
@@ -211,7 +231,7 @@ def stream_collide(fs, fd, nx, ny, nz, tau0, csmag2, gx, gy, gz):
     tau0 is the molecular relaxation time, csmag2 the Smagorinsky constant squared
     (0 switches the LES off), g the body acceleration, all in lattice units.
     """
-    _sweep(fs, fd, nx, ny, nz, tau0, csmag2, gx, gy, gz, 0.0, False, PULL)
+    _sweep(fs, fd, _NO_OWNER, nx, ny, nz, tau0, csmag2, gx, gy, gz, 0.0, False, PULL, False)
 
 
 @nb.njit(parallel=True, **JIT)
@@ -220,26 +240,36 @@ def stream_collide_trt(fs, fd, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam):
     moments relax with ``tau`` (molecular + Smagorinsky), odd ones with
     ``tau_m = 1/2 + lam / (tau - 1/2)``; ``lam = 3/16`` puts a bounce-back wall half-way
     between nodes for every viscosity (Guo forcing split the same way)."""
-    _sweep(fs, fd, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam, True, PULL)
+    _sweep(fs, fd, _NO_OWNER, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam, True, PULL, False)
 
 
 @nb.njit(parallel=True, **JIT)
-def _aa(fs, fd, layout, nx, ny, nz, tau0, csmag2, gx, gy, gz):
-    if layout == SWAPPED:
-        _sweep(fs, fd, nx, ny, nz, tau0, csmag2, gx, gy, gz, 0.0, False, PUSH)
+def _aa(fs, fd, owner, layout, nx, ny, nz, tau0, csmag2, gx, gy, gz):
+    if owner.size:
+        if layout == SWAPPED:
+            _sweep(fs, fd, owner, nx, ny, nz, tau0, csmag2, gx, gy, gz, 0.0, False, PUSH, True)
+        else:
+            _sweep(fs, fd, owner, nx, ny, nz, tau0, csmag2, gx, gy, gz, 0.0, False, LOCAL, True)
+    elif layout == SWAPPED:
+        _sweep(fs, fd, owner, nx, ny, nz, tau0, csmag2, gx, gy, gz, 0.0, False, PUSH, False)
     else:
-        _sweep(fs, fd, nx, ny, nz, tau0, csmag2, gx, gy, gz, 0.0, False, LOCAL)
+        _sweep(fs, fd, owner, nx, ny, nz, tau0, csmag2, gx, gy, gz, 0.0, False, LOCAL, False)
 
 
 @nb.njit(parallel=True, **JIT)
-def _aa_trt(fs, fd, layout, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam):
-    if layout == SWAPPED:
-        _sweep(fs, fd, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam, True, PUSH)
+def _aa_trt(fs, fd, owner, layout, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam):
+    if owner.size:
+        if layout == SWAPPED:
+            _sweep(fs, fd, owner, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam, True, PUSH, True)
+        else:
+            _sweep(fs, fd, owner, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam, True, LOCAL, True)
+    elif layout == SWAPPED:
+        _sweep(fs, fd, owner, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam, True, PUSH, False)
     else:
-        _sweep(fs, fd, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam, True, LOCAL)
+        _sweep(fs, fd, owner, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam, True, LOCAL, False)
 
 
-def stream_collide_aa(f, layout, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam=None):
+def stream_collide_aa(f, layout, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam=None, owner=None):
     """One in-place AA-pattern step (Bailey et al. 2009) on the single flat array ``f``:
     from layout :data:`SWAPPED` the push step, from :data:`SHIFTED` the local step; the
     layout after the step is the other one (see :func:`slot`).  ``lam`` given: the TRT
@@ -253,11 +283,20 @@ def stream_collide_aa(f, layout, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam=None)
     That promise holds per pair of nodes (each node stores to exactly the slots it loads
     from, so two nodes never touch a common slot) and within a node every store depends on
     all of its loads (through the density), so no store can move above a load it overwrites.
+
+    ``owner`` (int32, one per node, ``-1`` on fluid nodes) given: every other node stores the
+    rest equilibrium ``w_i`` in place of its collision, bit for bit what
+    :func:`reset_solid` on those nodes after the step gives, without a second pass over
+    their scattered slots.
     """
+    own = _NO_OWNER if owner is None else owner
+    if owner is not None and (owner.dtype != np.int32 or owner.size != nx * ny * nz):
+        raise ValueError(f"owner: int32 array of {nx * ny * nz} nodes expected, got "
+                         f"{owner.dtype} of {owner.size}")
     if lam is None:
-        _aa(f, f[:], layout, nx, ny, nz, tau0, csmag2, gx, gy, gz)
+        _aa(f, f[:], own, layout, nx, ny, nz, tau0, csmag2, gx, gy, gz)
     else:
-        _aa_trt(f, f[:], layout, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam)
+        _aa_trt(f, f[:], own, layout, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam)
 
 
 # -- where a population lives -------------------------------------------------------------

@@ -252,8 +252,9 @@ class LBMModel:
             tgt, sb, ss = w.physical(lay, (nx, ny, nz))
             apply_wall_links(f, lay, nx, ny, nz, tgt, sb, ss, w.node, w.momentum, w.r)
         lam = float(self.params.magic) if self.params.collision == "trt" else None
-        if self.aa:
-            K.stream_collide_aa(f, lay, nx, ny, nz, self.tau, self.csmag2, gx, gy, gz, lam)
+        if self.aa:         # (solid nodes store the rest state in the sweep itself)
+            K.stream_collide_aa(f, lay, nx, ny, nz, self.tau, self.csmag2, gx, gy, gz, lam,
+                                owner=self.owner)
             self.layout = K.SHIFTED if lay == K.SWAPPED else K.SWAPPED
         else:
             fd = self._f[1]
@@ -262,7 +263,7 @@ class LBMModel:
             else:
                 K.stream_collide_trt(f, fd, nx, ny, nz, self.tau, self.csmag2, gx, gy, gz, lam)
             self._f = [fd, f]
-        K.reset_solid(self._f[0], self._solid, *self._lattice())
+            K.reset_solid(self._f[0], self._solid, *self._lattice())
 
     def get_state(self) -> dict:
         state = {"f": self.f.ravel(), "layout": self.layout, "iteration": self.iteration,

@@ -88,3 +88,43 @@ def test_aa_step_pair_is_a_pull_step_pair():
         lay = K.SHIFTED if lay == K.SWAPPED else K.SWAPPED
         got = K.logical(aa.reshape(19, nx, ny, nz), lay).ravel()
         assert np.abs(got - a).max() < 1e-14
+
+
+@pytest.mark.parametrize("lam", [None, 3.0 / 16.0])
+def test_solid_mask_is_the_reset_after_the_step(lam):
+    """With ``owner``, solid nodes (walls -2, particles >= 0) store the rest equilibrium in
+    the sweep: the plain step followed by ``reset_solid``, on both AA parities, to the last
+    bit or two (fastmath may reassociate the blend on fluid nodes), and exactly ``w_i`` on
+    the solid ones."""
+    nx, ny, nz = 6, 5, 11
+    rng = np.random.default_rng(4)
+    rho = 1 + 0.01 * rng.standard_normal((nx, ny, nz))
+    u = 0.02 * rng.standard_normal((3, nx, ny, nz))
+    f0 = equilibrium(rho, u) * (1 + 0.01 * rng.standard_normal((19, nx, ny, nz)))
+    owner = np.where(rng.random(nx * ny * nz) < 0.3, 2, -1).astype(np.int32)
+    owner[:ny * nz] = -2                        # a wall plane
+    solid = np.flatnonzero(owner != -1)
+    plain = K.physical(f0, K.SWAPPED).ravel()
+    masked = plain.copy()
+    lay = K.SWAPPED
+    for _ in range(3):
+        K.stream_collide_aa(plain, lay, nx, ny, nz, 0.5003, 0.03, 1e-5, 2e-6, 0.0, lam)
+        K.stream_collide_aa(masked, lay, nx, ny, nz, 0.5003, 0.03, 1e-5, 2e-6, 0.0, lam,
+                            owner=owner)
+        lay = K.SHIFTED if lay == K.SWAPPED else K.SWAPPED
+        K.reset_solid(plain, solid, lay, nx, ny, nz)
+        assert np.abs(masked - plain).max() <= 4e-16
+        plain[:] = masked                       # compare single steps
+    rest = K.logical(masked.reshape(19, nx, ny, nz), lay).reshape(19, -1)[:, solid]
+    assert np.array_equal(rest, np.repeat(K._W[:, None], solid.size, axis=1))
+    with pytest.raises(ValueError, match="owner"):
+        K.stream_collide_aa(masked, lay, nx, ny, nz, 0.5003, 0.03, 0, 0, 0, lam,
+                            owner=owner.astype(np.int64))
+
+
+def test_generated_node_update_is_the_kernel():
+    """kernels._node is the body that generate_kernel prints (the generator stays the
+    source of the unrolled update)."""
+    from discrete.lbm.generate_kernel import main
+    import inspect
+    assert main() in inspect.getsource(K)
