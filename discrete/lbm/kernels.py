@@ -246,20 +246,35 @@ def stream_collide_trt(fs, fd, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam):
 @nb.njit(parallel=True, **JIT)
 def _aa(fs, fd, owner, layout, nx, ny, nz, tau0, csmag2, gx, gy, gz):
     if layout == SWAPPED:
+        _sweep(fs, fd, owner, nx, ny, nz, tau0, csmag2, gx, gy, gz, 0.0, False, PUSH, False)
+    else:
+        _sweep(fs, fd, owner, nx, ny, nz, tau0, csmag2, gx, gy, gz, 0.0, False, LOCAL, False)
+
+
+@nb.njit(parallel=True, **JIT)
+def _aa_trt(fs, fd, owner, layout, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam):
+    if layout == SWAPPED:
+        _sweep(fs, fd, owner, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam, True, PUSH, False)
+    else:
+        _sweep(fs, fd, owner, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam, True, LOCAL, False)
+
+
+# the masked kernels are separate entry points: each compiles (and is cached) on first use,
+# and the unmasked ones keep their speed (the blend costs 5-7 % on an all-fluid lattice)
+@nb.njit(parallel=True, **JIT)
+def _aa_masked(fs, fd, owner, layout, nx, ny, nz, tau0, csmag2, gx, gy, gz):
+    if layout == SWAPPED:
         _sweep(fs, fd, owner, nx, ny, nz, tau0, csmag2, gx, gy, gz, 0.0, False, PUSH, True)
     else:
         _sweep(fs, fd, owner, nx, ny, nz, tau0, csmag2, gx, gy, gz, 0.0, False, LOCAL, True)
 
 
 @nb.njit(parallel=True, **JIT)
-def _aa_trt(fs, fd, owner, layout, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam):
+def _aa_trt_masked(fs, fd, owner, layout, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam):
     if layout == SWAPPED:
         _sweep(fs, fd, owner, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam, True, PUSH, True)
     else:
         _sweep(fs, fd, owner, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam, True, LOCAL, True)
-
-
-_ALL_FLUID: dict[int, np.ndarray] = {}
 
 
 def stream_collide_aa(f, layout, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam=None, owner=None):
@@ -277,24 +292,26 @@ def stream_collide_aa(f, layout, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam=None,
     from, so two nodes never touch a common slot) and within a node every store depends on
     all of its loads (through the density), so no store can move above a load it overwrites.
 
-    ``owner`` (int32, one per node, ``-1`` on fluid nodes; default all fluid): every other
+    ``owner`` (int32, one per node, ``-1`` on fluid nodes) given: every other
     node stores the rest equilibrium ``w_i`` in place of its collision, what
     :func:`reset_solid` on those nodes after the step gives (to the last bit or two on the
     fluid nodes, exactly ``w_i`` on the solid ones), without a second pass over their
     scattered slots.
     """
     n = nx * ny * nz
-    if owner is None:   # (one kernel with the mask: compiled once, and as fast as without)
-        owner = _ALL_FLUID.get(n)
-        if owner is None:
-            owner = _ALL_FLUID.setdefault(n, np.full(n, -1, np.int32))
+    if owner is None:
+        if lam is None:
+            _aa(f, f[:], _NO_OWNER, layout, nx, ny, nz, tau0, csmag2, gx, gy, gz)
+        else:
+            _aa_trt(f, f[:], _NO_OWNER, layout, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam)
+        return
     if owner.dtype != np.int32 or owner.size != n:
         raise ValueError(f"owner: int32 array of {n} nodes expected, got "
                          f"{owner.dtype} of {owner.size}")
     if lam is None:
-        _aa(f, f[:], owner, layout, nx, ny, nz, tau0, csmag2, gx, gy, gz)
+        _aa_masked(f, f[:], owner, layout, nx, ny, nz, tau0, csmag2, gx, gy, gz)
     else:
-        _aa_trt(f, f[:], owner, layout, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam)
+        _aa_trt_masked(f, f[:], owner, layout, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam)
 
 
 # -- where a population lives -------------------------------------------------------------

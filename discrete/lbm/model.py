@@ -254,7 +254,7 @@ class LBMModel:
         lam = float(self.params.magic) if self.params.collision == "trt" else None
         if self.aa:         # (solid nodes store the rest state in the sweep itself)
             K.stream_collide_aa(f, lay, nx, ny, nz, self.tau, self.csmag2, gx, gy, gz, lam,
-                                owner=self.owner)
+                                owner=self.owner if self._solid.size else None)
             self.layout = K.SHIFTED if lay == K.SWAPPED else K.SWAPPED
         else:
             fd = self._f[1]
