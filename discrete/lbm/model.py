@@ -38,6 +38,10 @@ STREAMING = ("aa", "pull")
 PRESSURE_REFERENCES = ("absolute", "surrounding")
 #: padded domains with fewer nodes than this step on one thread
 SERIAL_BELOW = 32768
+#: solid fraction of the nodes above which the AA sweep stores their rest state itself (its
+#: 0/1 blend costs about 7 % of the sweep; the separate reset about 20 ns per solid node,
+#: one thread: break-even near 9 %; measured on 128 x 64 x 64 and the compact bed)
+MASK_ABOVE = 0.1
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -252,10 +256,13 @@ class LBMModel:
             tgt, sb, ss = w.physical(lay, (nx, ny, nz))
             apply_wall_links(f, lay, nx, ny, nz, tgt, sb, ss, w.node, w.momentum, w.r)
         lam = float(self.params.magic) if self.params.collision == "trt" else None
-        if self.aa:         # (solid nodes store the rest state in the sweep itself)
+        if self.aa:
+            masked = self._solid.size > MASK_ABOVE * self.n
             K.stream_collide_aa(f, lay, nx, ny, nz, self.tau, self.csmag2, gx, gy, gz, lam,
-                                owner=self.owner if self._solid.size else None)
+                                owner=self.owner if masked else None)
             self.layout = K.SHIFTED if lay == K.SWAPPED else K.SWAPPED
+            if not masked:
+                K.reset_solid(self._f[0], self._solid, *self._lattice())
         else:
             fd = self._f[1]
             if lam is None:
