@@ -59,6 +59,9 @@ class SampledRun:
         return self.coupled.dt
 
     def step(self):
+        nxt = self.coupled.iteration + 1       # the traction moments only where sampled
+        self.coupled.lbm.traction_moments = (nxt % self.sample_every == 0
+                                             or (nxt + 1) % self.sample_every == 0)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", UserWarning)
             self.coupled.step()

@@ -176,6 +176,10 @@ class LBMModel:
         self._solid = np.flatnonzero(self.owner != -1)
         self.sphere_force_lattice = np.zeros((0, 6))
         self.sphere_moment_lattice = np.zeros((0, 3, 3))
+        #: sum the spheres' traction moments in the next steps (False: they are NaN then; a
+        #: sampler that needs them at a few steps sets this per step, the pass is a sixth
+        #: cheaper without them)
+        self.traction_moments = True
         self.iteration = 0
         self.time = 0.0
         self.initialize()
@@ -242,11 +246,13 @@ class LBMModel:
                 sp.buf = np.zeros((nt, sp.radii.size, S.LINK_COLUMNS))
             S.apply_sphere_links(f, lay, self.array_shape, self.layer, self.periodic,
                                  self.owner, node, dirs, delta, sphere, sp.bounds, sp.centres,
-                                 sp.velocity, sp.omega, sp.buf)
+                                 sp.velocity, sp.omega, sp.buf, self.traction_moments)
             total = sp.buf.sum(axis=0)
             self.sphere_force_lattice = (S.link_loads(total) if self.params.pressure_reference == "surrounding"
                                          else total[:, :6].copy())
-            self.sphere_moment_lattice = total[:, 6:15].reshape(-1, 3, 3)
+            self.sphere_moment_lattice = (total[:, 6:15].reshape(-1, 3, 3)
+                                          if self.traction_moments
+                                          else np.full((total.shape[0], 3, 3), np.nan))
         w = self.walls
         if w.slip_node1.size:
             nu_l = (self.tau - 0.5) / 3.0
@@ -402,7 +408,8 @@ class LBMModel:
         (shape (n, 3, 3)): ``3 M / (4 pi r^3)`` is the fluid-traction stress of the grain
         (spec section 5), relative to the lattice's reference pressure ``rho c_s^2`` (each
         link's force at the rest state is taken off before its moment is summed); the skew
-        part equals the torque up to that reference part's (round-off on a closed surface)."""
+        part equals the torque up to that reference part's (round-off on a closed surface).
+        NaN after a step run with :attr:`traction_moments` off."""
         return self.sphere_moment_lattice * (self.units.force * self.units.dx)
 
     @property

@@ -137,7 +137,7 @@ def link_loads(total):
 
 @nb.njit(parallel=True, **JIT)
 def apply_sphere_links(f, lay, shape, layer, periodic, owner, node, dirs, delta, sphere,
-                       bounds, centres, vel, omega, buf):
+                       bounds, centres, vel, omega, buf, moments=True):
     """Write the Bouzidi ghost slots into ``f`` and accumulate the momentum exchange per
     sphere, ``(Fx, Fy, Fz, Tx, Ty, Tz, M_xx, M_xy, ..., M_zz)`` in lattice units (force,
     torque and the first moment ``M_jk = sum F_j r_k`` of the link forces about the centre,
@@ -147,7 +147,9 @@ def apply_sphere_links(f, lay, shape, layer, periodic, owner, node, dirs, delta,
     deterministic for a given thread count).  The links are in node order: the density of a
     boundary node is summed once for its links, and memory is walked upwards.  No two links
     write the same slot, and no link reads a slot another writes (slots lie in solid nodes,
-    the links read fluid nodes)."""
+    the links read fluid nodes).  ``moments = False`` leaves the nine traction-moment
+    columns at zero (they are needed only where the fluid-traction stress is sampled, and
+    cost a sixth of the pass)."""
     nx, ny, nz = shape[0], shape[1], shape[2]
     nt = bounds.size - 1
     for t in nb.prange(nt):
@@ -196,18 +198,19 @@ def apply_sphere_links(f, lay, shape, layer, periodic, owner, node, dirs, delta,
             # of the link force less its part at the reference state (rest, rho = 1): the
             # reference pressure 1/3 would add ~ -V/3 I, far above the flow's stresses
             w2 = 2.0 * _W[q]
-            gx = fx - w2 * _CX[q]
-            gy = fy - w2 * _CY[q]
-            gz = fz - w2 * _CZ[q]
-            out[s, 6] += gx * rx
-            out[s, 7] += gx * ry
-            out[s, 8] += gx * rz
-            out[s, 9] += gy * rx
-            out[s, 10] += gy * ry
-            out[s, 11] += gy * rz
-            out[s, 12] += gz * rx
-            out[s, 13] += gz * ry
-            out[s, 14] += gz * rz
+            if moments:
+                gx = fx - w2 * _CX[q]
+                gy = fy - w2 * _CY[q]
+                gz = fz - w2 * _CZ[q]
+                out[s, 6] += gx * rx
+                out[s, 7] += gx * ry
+                out[s, 8] += gx * rz
+                out[s, 9] += gy * rx
+                out[s, 10] += gy * ry
+                out[s, 11] += gy * rz
+                out[s, 12] += gz * rx
+                out[s, 13] += gz * ry
+                out[s, 14] += gz * rz
             # the link's force at rest per unit density, its torque, and the node density:
             # the caller takes the sphere's mean surrounding pressure off (see LINK_COLUMNS)
             out[s, 15] += w2 * _CX[q]

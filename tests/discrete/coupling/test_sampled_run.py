@@ -32,6 +32,9 @@ def test_sample_takes_the_two_step_average_of_force_and_traction():
         forces.append(c.hydro_force[0, 0])
         moments.append(_deviatoric(c.lbm.sphere_traction_moment)[0])
     assert len(run.acc.snapshots) == 2
+    # the moments are summed only at a sample's two steps (NaN elsewhere, never stale)
+    summed = [bool(np.isfinite(m).all()) for m in moments]
+    assert summed == [False, True, True, False, True, True]
     snap = run.acc.snapshots[-1]
     # one sphere, all in bin 1 and 2 by volume: the bins' sums add up to the sphere's load
     np.testing.assert_allclose(snap.force.sum(), 0.5 * (forces[5] + forces[4]), rtol=1e-12)

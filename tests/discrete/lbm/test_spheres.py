@@ -185,3 +185,28 @@ def test_traction_moment_converges_with_resolution():
         M, T, gamma, mu, a = _sphere_in_shear(d_nodes=d, box=4)
         errors.append(abs(M[0, 2] / (16 / 3 * np.pi * mu * a ** 3 * gamma) - 1))
     assert errors[1] < 0.8 * errors[0] and errors[1] < 0.05, errors
+
+
+def test_traction_moments_off_leave_the_loads_bit_identical():
+    """``traction_moments = False`` skips only the moment sums: the force and torque of a
+    moving sphere are the same to the bit, the populations too, and the moments are NaN
+    (never a stale value)."""
+    def model():
+        m = LBMModel(LBMParameters(shape=(12, 12, 12), dx=1.0, dt=1.0, rho=1.0, nu=0.05,
+                                   check_every=1000))
+        vel = np.zeros((3, 12, 12, 12))
+        vel[0] = 0.01
+        m.initialize(velocity=vel)
+        return m
+    a, b = model(), model()
+    b.traction_moments = False
+    for k in range(4):
+        for m in (a, b):
+            m.set_spheres([[6.0 + 0.005 * k, 6.1, 5.9]], [2.6], velocities=[[0.002, 0.0, 0.0]],
+                          angular_velocities=[[0.0, 0.0, 0.001]])
+            m.step()
+        assert np.array_equal(a.sphere_force_lattice, b.sphere_force_lattice)
+        assert np.array_equal(a.populations, b.populations)
+        assert np.isfinite(a.sphere_traction_moment).all()
+        assert np.isnan(b.sphere_traction_moment).all()
+    assert np.abs(a.sphere_force_lattice).max() > 0
