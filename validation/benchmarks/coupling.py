@@ -7,7 +7,7 @@ step plus ``n_sub`` DEM steps) and its split between the phases of
 impulses; fluid: the LBM step including the boundary links of the spheres; forces:
 averaging and loading the DEM; dem: the ``n_sub`` DEM steps), beside the fluid-only step of
 the same lattice (same walls and collision, no grains), measured in the same run,
-interleaved.  Target (issue 6): coupled step at most 1.5 x the fluid-only step.  The last
+interleaved; the coupled steps are those between samples (no traction-moment sums).  Target (issue 6): coupled step at most 1.5 x the fluid-only step.  The last
 lines project the wall time of the full preset (30 s simulated) from a few coupled steps of
 its real lattice and grain count (skipped with ``--quick``).
 """
@@ -41,6 +41,9 @@ def time_steps(model, steps: int) -> float:
 
 def measure(run, steps: int, rounds: int) -> dict:
     cm = run.coupled
+    # as a SampledRun steps between samples (it sums the traction moments only at a
+    # sample's two steps, 2 of every sample_every)
+    cm.lbm.traction_moments = False
     bare = fluid_only(cm.lbm)
     cm.step()
     bare.step()                                    # compile / warm up both
