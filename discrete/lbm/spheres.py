@@ -27,7 +27,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from discrete.lbm.kernels import JIT, _CX, _CY, _CZ, _OPPI as _OPP, _W, _shift as _step, \
+from discrete.lbm.kernels import _U, JIT, _CX, _CY, _CZ, _OPPI as _OPP, _W, _shift as _step, \
     node_density, node_density_xyz, slot_xyz
 from discrete.lbm.links import _IC, _wrap, lever_xyz
 
@@ -162,7 +162,7 @@ def apply_sphere_links(f, lay, shape, layer, periodic, owner, node, dirs, delta,
             k = node[m]
             q = dirs[m]
             qb = _OPP[q]
-            s = sphere[m]
+            s = _U(sphere[m])       # (unsigned: its indexing carries no negative-wrap code)
             d = delta[m]
             if k != last:             # the links are in node order: decode a node once
                 iz = k % nz
