@@ -243,38 +243,36 @@ def stream_collide_trt(fs, fd, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam):
     _sweep(fs, fd, _NO_OWNER, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam, True, PULL, False)
 
 
+@nb.njit(inline="always", **JIT)
+def _aa_step(fs, fd, owner, layout, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam, trt, masked):
+    """The AA parity of ``layout`` (push from SWAPPED, local from SHIFTED); inlined into the
+    entry points below with ``trt`` and ``masked`` constant."""
+    if layout == SWAPPED:
+        _sweep(fs, fd, owner, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam, trt, PUSH, masked)
+    else:
+        _sweep(fs, fd, owner, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam, trt, LOCAL, masked)
+
+
+# one entry point per collision and mask: each compiles (and is cached) on first use, and
+# the unmasked ones keep their speed (the blend costs 5-7 % on an all-fluid lattice)
 @nb.njit(parallel=True, **JIT)
 def _aa(fs, fd, owner, layout, nx, ny, nz, tau0, csmag2, gx, gy, gz):
-    if layout == SWAPPED:
-        _sweep(fs, fd, owner, nx, ny, nz, tau0, csmag2, gx, gy, gz, 0.0, False, PUSH, False)
-    else:
-        _sweep(fs, fd, owner, nx, ny, nz, tau0, csmag2, gx, gy, gz, 0.0, False, LOCAL, False)
+    _aa_step(fs, fd, owner, layout, nx, ny, nz, tau0, csmag2, gx, gy, gz, 0.0, False, False)
 
 
 @nb.njit(parallel=True, **JIT)
 def _aa_trt(fs, fd, owner, layout, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam):
-    if layout == SWAPPED:
-        _sweep(fs, fd, owner, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam, True, PUSH, False)
-    else:
-        _sweep(fs, fd, owner, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam, True, LOCAL, False)
+    _aa_step(fs, fd, owner, layout, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam, True, False)
 
 
-# the masked kernels are separate entry points: each compiles (and is cached) on first use,
-# and the unmasked ones keep their speed (the blend costs 5-7 % on an all-fluid lattice)
 @nb.njit(parallel=True, **JIT)
 def _aa_masked(fs, fd, owner, layout, nx, ny, nz, tau0, csmag2, gx, gy, gz):
-    if layout == SWAPPED:
-        _sweep(fs, fd, owner, nx, ny, nz, tau0, csmag2, gx, gy, gz, 0.0, False, PUSH, True)
-    else:
-        _sweep(fs, fd, owner, nx, ny, nz, tau0, csmag2, gx, gy, gz, 0.0, False, LOCAL, True)
+    _aa_step(fs, fd, owner, layout, nx, ny, nz, tau0, csmag2, gx, gy, gz, 0.0, False, True)
 
 
 @nb.njit(parallel=True, **JIT)
 def _aa_trt_masked(fs, fd, owner, layout, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam):
-    if layout == SWAPPED:
-        _sweep(fs, fd, owner, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam, True, PUSH, True)
-    else:
-        _sweep(fs, fd, owner, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam, True, LOCAL, True)
+    _aa_step(fs, fd, owner, layout, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam, True, True)
 
 
 def stream_collide_aa(f, layout, nx, ny, nz, tau0, csmag2, gx, gy, gz, lam=None, owner=None):

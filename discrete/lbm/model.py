@@ -262,13 +262,12 @@ class LBMModel:
             tgt, sb, ss = w.physical(lay, (nx, ny, nz))
             apply_wall_links(f, lay, nx, ny, nz, tgt, sb, ss, w.node, w.momentum, w.r)
         lam = float(self.params.magic) if self.params.collision == "trt" else None
+        # (the AA sweep stores the solid nodes' rest state itself where that pays)
+        masked = self.aa and self._solid.size > MASK_ABOVE * self.n
         if self.aa:
-            masked = self._solid.size > MASK_ABOVE * self.n
             K.stream_collide_aa(f, lay, nx, ny, nz, self.tau, self.csmag2, gx, gy, gz, lam,
                                 owner=self.owner if masked else None)
             self.layout = K.SHIFTED if lay == K.SWAPPED else K.SWAPPED
-            if not masked:
-                K.reset_solid(self._f[0], self._solid, *self._lattice())
         else:
             fd = self._f[1]
             if lam is None:
@@ -276,6 +275,7 @@ class LBMModel:
             else:
                 K.stream_collide_trt(f, fd, nx, ny, nz, self.tau, self.csmag2, gx, gy, gz, lam)
             self._f = [fd, f]
+        if not masked:
             K.reset_solid(self._f[0], self._solid, *self._lattice())
 
     def get_state(self) -> dict:
