@@ -51,9 +51,11 @@ def test_grains_and_populations_copied_into_each_tile(source, tiled):
 
 def test_tiled_flow_carries_on_as_the_source(source):
     """Stepped on, the two tiles stay copies of each other and of the source restarted the
-    same way (a 1 x 1 tiling) to round-off; and that restart follows the source continued
-    over the same steps (its contact histories restart at zero and its first mapping takes no
-    cover/uncover impulse: measured 3 % of the flow's own change over those steps)."""
+    same way (a 1 x 1 tiling) to round-off; and that restart *is* the source continued over
+    the same steps, to round-off: the contact histories are carried over pair by pair and the
+    first mapping needs no cover/uncover impulse.  (With the histories zeroed, as before the
+    eleventh session, the bed's velocity drifted from the continued source's by 3-8 % of the
+    flow's own change over these steps, depending on the bed.)"""
     st = load_checkpoint(source)
     src = W.build("tiny", bed={"x": st["run_setup_x"], "radius": st["run_setup_radius"],
                                "pour_time": 0.0, "pour_wall_time": 0.0})
@@ -73,9 +75,41 @@ def test_tiled_flow_carries_on_as_the_source(source):
     np.testing.assert_allclose(tiled.coupled.dem.x[:N_SRC], one.coupled.dem.x, rtol=0,
                                atol=1e-12)
     u_src, u_one = _plane_mean_u(src.coupled.lbm), _plane_mean_u(one.coupled.lbm)
-    change = np.nanmax(np.abs(u_src - u0))
-    assert change > 0
-    assert np.nanmax(np.abs(u_one - u_src)) < 0.05 * change
+    assert np.nanmax(np.abs(u_src - u0)) > 1e-3 * scale      # the flow did change
+    assert np.nanmax(np.abs(u_one - u_src)) < 1e-9 * scale
+    np.testing.assert_allclose(one.coupled.dem.x, src.coupled.dem.x, rtol=0, atol=1e-12)
+
+
+def test_contact_histories_carried_into_every_tile(source, tiled):
+    """Every source contact's tangential history appears once per tile, on the copy of the
+    same pair (sign by the pair's orientation), and no other entry has one."""
+    from validation.cases.wwf_tiled import source_ids
+    st = load_checkpoint(source)
+    dem = tiled.coupled.dem
+
+    def pairs(start, nbr, order, hist):
+        rows = np.repeat(np.arange(len(start) - 1), np.diff(start))
+        i, j = order[rows], order[np.asarray(nbr)]
+        h = np.asarray(hist).reshape(-1, 3)
+        flip = i > j
+        h = np.where(flip[:, None], -h, h)
+        a, b = np.minimum(i, j), np.maximum(i, j)
+        on = np.any(h != 0.0, axis=1)
+        return a[on], b[on], h[on]
+
+    a0, b0, h0 = pairs(np.asarray(st["dem_start"]), st["dem_nbr"], np.asarray(st["dem_order"]),
+                       st["dem_hist"])
+    assert len(a0) > 50                                 # a bed with frictional contacts
+    a, b, h = pairs(dem.start, dem.nbr, dem.order, dem.hist)
+    n_tot = len(np.asarray(st["dem_x"]))
+    assert len(a) == 2 * len(a0)
+    sa, sb = source_ids(a, N_SRC, n_tot, 2), source_ids(b, N_SRC, n_tot, 2)
+    flip = sa > sb
+    key = np.where(flip, sb * n_tot + sa, sa * n_tot + sb)
+    h = np.where(flip[:, None], -h, h)
+    src = dict(zip((a0 * n_tot + b0).tolist(), h0))
+    for k, hk in zip(key.tolist(), h):
+        np.testing.assert_array_equal(hk, src[k])
 
 
 def test_perturbation_adds_momentum_not_mass(source, tiled):

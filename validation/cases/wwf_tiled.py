@@ -7,8 +7,9 @@ it (docs/wwf_bedload.md, seventh session).  Tiling a run that is already in mome
 ``kx`` times along the flow and ``ky`` times across it gives the larger box the developed
 mean profile *and* developed turbulence at once: the grains (positions, velocities, spins,
 contact and hydrodynamic loads) and the fluid populations are copied into every tile; the
-contact histories start at zero and the coupler maps the grains afresh on the first step
-(no cover/uncover impulse).  The copies are identical at first; the perturbation override,
+tangential contact histories (grain pairs and grain-wall) are carried over pair by pair
+(:func:`tiled_history`), and the coupler maps the grains afresh on the first step (no
+cover/uncover impulse).  The copies are identical at first; the perturbation override,
 when non-zero, adds its random velocity field to the tiled fluid (equilibrium difference at
 each node, mass unchanged) so that they decorrelate from the start instead of from round-off.
 
@@ -122,12 +123,13 @@ def apply_state(run_, st, path, tiles, perturbation=None) -> dict:
         state[key] = _tile_spheres(st[f"dem_{key}"], n_src, kx * ky)
     state["x_build"] = state["x"].copy()
     state["hist"] = np.zeros_like(np.asarray(state["hist"], float))
-    state["wall_hist"] = np.zeros_like(np.asarray(state["wall_hist"], float))
+    state["wall_hist"] = _tile_spheres(st["dem_wall_hist"], n_src, kx * ky)
     if n_tot * kx * ky != len(state["x"]) or len(state["x"]) != len(dem.x):
         raise ValueError(f"initial_state = {path!r}: {n_tot} source spheres do not tile the "
                          f"new run's {len(dem.x)}")
     dem.set_state(state)
     dem._rebuild()
+    dem.hist = tiled_history(st, dem.start, dem.nbr, dem.order, n_src, kx * ky)
     for key in ("hydro_force", "hydro_torque", "prev_force", "prev_torque"):
         setattr(cpl, key, _tile_spheres(st[f"cpl_{key}"], n_src, kx * ky))
     # -- fluid -------------------------------------------------------------------------
@@ -138,6 +140,48 @@ def apply_state(run_, st, path, tiles, perturbation=None) -> dict:
     lbm.f = f_new
     return {"source_time": float(st["dem_time"]), "source_iteration": int(st["iteration"]),
             "tiles": (kx, ky)}
+
+
+def source_ids(ids, n_free, n_total, tiles):
+    """The source sphere of each tiled sphere id (the order of :func:`_tile_spheres`: the
+    free grains tile by tile, then the fixed floor grains tile by tile)."""
+    ids = np.asarray(ids, np.int64)
+    n_fixed = n_total - n_free
+    free = ids < n_free * tiles
+    out = np.empty_like(ids)
+    out[free] = ids[free] % n_free
+    out[~free] = n_free + (ids[~free] - n_free * tiles) % max(n_fixed, 1)
+    return out
+
+
+def tiled_history(st, start, nbr, order, n_free, tiles) -> np.ndarray:
+    """The tangential contact history of every entry of the tiled run's neighbour list
+    (``start``, ``nbr``, ``order``: rank-ordered half list) from the source checkpoint ``st``:
+    the entry of sphere pair ``(I, J)`` takes the history of the source pair of their source
+    spheres, negated where the two swapped roles (a history is stored for its row's sphere
+    first); pairs the source did not list start at zero.  A tile is at least a few grains
+    wide, so a source pair has one image near each tiled copy and the mapping is unique; an
+    entry that maps to a source contact across a periodic face is the same physical contact
+    in the tiled box."""
+    s_start = np.asarray(st["dem_start"], np.int64)
+    s_nbr = np.asarray(st["dem_nbr"], np.int64)
+    s_order = np.asarray(st["dem_order"], np.int64)
+    s_hist = np.asarray(st["dem_hist"], float).reshape(-1, 3)
+    n_total = len(s_order)
+    rows = np.repeat(np.arange(len(s_start) - 1), np.diff(s_start))
+    s_key = s_order[rows] * n_total + s_order[s_nbr]
+    sort = np.argsort(s_key)
+    s_key, s_hist = s_key[sort], s_hist[sort]
+    rows = np.repeat(np.arange(len(start) - 1), np.diff(start))
+    i = source_ids(order[rows], n_free, n_total, tiles)
+    j = source_ids(order[np.asarray(nbr, np.int64)], n_free, n_total, tiles)
+    hist = np.zeros((len(nbr), 3))
+    for a, b, sign in ((i, j, 1.0), (j, i, -1.0)):
+        key = a * n_total + b
+        at = np.minimum(np.searchsorted(s_key, key), max(len(s_key) - 1, 0))
+        hit = (s_key[at] == key) if len(s_key) else np.zeros(len(key), bool)
+        hist[hit] = sign * s_hist[at[hit]]
+    return hist
 
 
 def _perturbed(f, lbm, du_si):
@@ -159,4 +203,4 @@ def describe(path, source: dict) -> str:
     kx, ky = source["tiles"]
     return (f"state of {Path(path).resolve()} at t = {source['source_time']:.6g} s (fluid step "
             f"{source['source_iteration']}) tiled {kx} x {ky}: grains, loads and populations "
-            "copied, contact histories zero, perturbation added to the fluid")
+            "copied, contact histories carried over, perturbation added to the fluid")
