@@ -10,6 +10,10 @@ The model protocol (duck-typed)::
     model.iteration   -> int, steps taken
     model.dt          -> float, seconds per step
     model.step()      -> advance one step
+    model.advance(n)  -> optional: take up to n steps (at least one), return how many; the
+                         loop then hands the model the steps up to its next event (callback,
+                         stop, checkpoint; at most ADVANCE_MAX), with results bit-identical
+                         to stepping one at a time
     model.get_state() -> dict[str, numpy array or scalar]: everything needed to resume
                          bit-identically (RNG states included)
     model.set_state(state)
@@ -28,6 +32,9 @@ from pathlib import Path
 from typing import Any, Callable
 
 import numpy as np
+
+#: most steps a model that can take several at once (``model.advance``) takes per call
+ADVANCE_MAX = 64
 
 
 class SimulationError(RuntimeError):
@@ -158,6 +165,25 @@ class Simulation:
             return "wall_time_limit"
         return ""
 
+    def _chunk(self) -> int:
+        """Steps the model may take before the loop must look again: up to the next callback
+        iteration, ``stop_iteration``, ``checkpoint_every`` iteration or (conservatively)
+        ``stop_time``, and at most :data:`ADVANCE_MAX` (the wall-clock limits, the progress
+        bar and signals are looked at between chunks)."""
+        m = self.model
+        it = m.iteration
+        n = ADVANCE_MAX
+        for every in [cb.every for cb in self.callbacks] + [self.checkpoint_every or 0]:
+            if every:
+                n = min(n, every - it % every)
+        if self.stop_iteration is not None:
+            n = min(n, self.stop_iteration - it)
+        if self.stop_time is not None:
+            # every step j < n of the chunk starts before stop_time - dt/2, where the
+            # one-at-a-time loop would still take it
+            n = min(n, int((self.stop_time - 0.5 * m.dt - m.time) / m.dt))
+        return max(n, 1)
+
     def _progress_bar(self):
         if not self.progress:
             return None
@@ -186,17 +212,22 @@ class Simulation:
                     old[sig] = signal.signal(sig, _on_signal)
                 except ValueError:  # not in the main thread
                     pass
+        advance = getattr(self.model, "advance", None)
         wall_start = _time.perf_counter()
         last_ckpt = wall_start
         try:
             while not (reason := self._done(wall_start)):
-                self.model.step()
+                it0 = self.model.iteration
+                if advance is None:
+                    self.model.step()
+                else:
+                    advance(self._chunk())
                 it = self.model.iteration
                 for cb in self.callbacks:
                     if it % cb.every == 0:
                         cb.func(self)
                 if bar is not None:
-                    bar.update(1)
+                    bar.update(it - it0)
                 if self.checkpoint_path is not None:
                     now = _time.perf_counter()
                     if (self.checkpoint_every and it % self.checkpoint_every == 0) or (

@@ -169,8 +169,9 @@ class CoupledModel:
         t3 = clock()
         dem = self.dem
         x0 = dem.x.copy()
-        for _ in range(self.params.n_sub):
-            dem.step()
+        k = 0
+        while k < self.params.n_sub:      # (several sub-steps per compiled call where it can)
+            k += dem.advance(self.params.n_sub - k)
         self._check_travel(x0)
         t4 = clock()
         pt = self.phase_time

@@ -12,6 +12,7 @@ import numpy as np
 
 from . import forces, integrators, neighbours, pairs
 from ._jit import use_threads
+from .advance import advance as advance_steps
 from .clumps import quat_matrix
 from .contacts import cohesion_law, kernel_arg, normal_law, tangential_law
 from .errors import EnergyBlowUp, ExcessiveOverlap, NaNDetected, TimeStepTooLarge
@@ -185,6 +186,41 @@ class DEMModel:
         self.time += self.params.dt
         if self.iteration % self.params.guard_every == 0:
             self.check_guards()
+
+    def advance(self, n: int) -> int:
+        """Take up to ``n`` steps (at least one) and return how many: in one compiled loop
+        (:mod:`discrete.dem.advance`) on runs without clumps, one at a time otherwise.  It
+        stops early for a neighbour-list rebuild and at the next guard check, so a caller
+        that loops on it until done gets the same results, bit for bit, as from ``step``."""
+        g = self.params.guard_every
+        n = min(int(n), g - self.iteration % g)
+        if n < 2 or not self._ranked or self._touched or not self._ahead:
+            self.step()
+            return 1
+        threads = numba.get_num_threads()
+        self._buffers(threads)
+        lim = self.params.max_overlap_fraction
+        k, pair_max, wall_max, self._ahead_moved, t = advance_steps[self._par](
+            self._normal_arg, self._tangential_arg, self._cohesion_arg, self.P, self.start, self.nbr, self.code,
+            self.shifts, self.hist, self.kn_t, self.kt_t, self.zeta_t, self.mu_t, self.eps_t, self.sigma,
+            self.rcoh, self.dt, self.bounds, self.blocks, self.fbuf, self.tbuf, self.worst, self.gamma_t,
+            self._uniform_material, self.order, self._external_force, self._external_torque,
+            int(self._loads_used), self.wpoint, self.wnormal, self.wvel, self.wmat, self.whr, self.defined,
+            self.gravity, self.fr, self.tqr, self.wwr, self.Pn, self.xbr, self._moved, self._ahead_moved, n,
+            (0.5 * self.params.skin) ** 2, lim, self.time)
+        if k == 0:           # the list needs a rebuild first
+            self.step()
+            return 1
+        self._stale = True
+        if pair_max > lim or wall_max > lim:
+            self.iteration += k - 1      # as step() leaves the clock when it raises
+            self.time = t
+            self._raise_overlap()
+        self.iteration += k
+        self.time = t
+        if self.iteration % g == 0:
+            self.check_guards()
+        return k
 
     def _step_ranked(self) -> None:
         if self._touched:
