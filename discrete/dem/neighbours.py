@@ -44,15 +44,38 @@ def _cell_1d(xa, lo, cell, n, periodic):
     return k
 
 
-def cell_slots(ncell) -> np.ndarray:
+def morton_slots(ncell) -> np.ndarray:
     """Position of every cell (row-major id ``(c0 n1 + c1) n2 + c2``) along a Morton
-    (Z-order) curve: cells near in space are near in rank, in every direction, so the
-    partners of a range of ranks lie in a compact block of memory."""
+    (Z-order) curve: cells near in space are near in rank, in every direction."""
     c = np.indices(tuple(int(v) for v in ncell)).reshape(3, -1).astype(np.uint64)
     key = np.zeros(c.shape[1], np.uint64)
     for bit in range(21):
         for a in range(3):
             key |= ((c[a] >> np.uint64(bit)) & np.uint64(1)) << np.uint64(3 * bit + a)
+    slots = np.empty(key.size, np.int64)
+    slots[np.argsort(key, kind="stable")] = np.arange(key.size)
+    return slots
+
+
+def cell_slots(ncell) -> np.ndarray:
+    """Position of every cell (row-major id) in the rank order: slabs one cell thick across
+    the axis with the most cells, in order along it, and a Morton curve inside each slab.
+
+    The partners of a range of ranks then lie in a compact block of memory, and the threads'
+    contiguous rank ranges are slabs of the box, so the cells whose pairs cross from one
+    thread's range into another's lie on a few planes, in a few blocks of ranks.  A Morton
+    curve over the whole box cuts it along a staircase instead: on the 2884-grain bed
+    (24 d x 8 d) 38 of 91 blocks of the two-thread split were written by both threads,
+    against 12 with slabs; a two-thread step took 2-3 % less (146.7 -> 144.3 and
+    171.8 -> 167.6 us, interleaved) and 5 % less on the 20 188-grain bed (932 -> 883 us),
+    one thread the same (eleventh session)."""
+    ncell = tuple(int(v) for v in ncell)
+    a = int(np.argmax(ncell))
+    rest = tuple(ncell[b] for b in range(3) if b != a)
+    inner = morton_slots((1,) + rest)
+    c = np.indices(ncell).reshape(3, -1)
+    o = [c[b] for b in range(3) if b != a]
+    key = c[a] * (rest[0] * rest[1]) + inner[o[0] * rest[1] + o[1]]
     slots = np.empty(key.size, np.int64)
     slots[np.argsort(key, kind="stable")] = np.arange(key.size)
     return slots

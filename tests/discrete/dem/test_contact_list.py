@@ -34,19 +34,28 @@ def test_two_pressed_spheres_across_the_periodic_boundary():
 def test_virial_of_a_bed_at_rest_balances_its_weight():
     """Static equilibrium of every grain, multiplied by its centre and summed:
     sum_c (f (x) l)_zz = -g sum_i m_i (z_i - z_floor), wall contacts branching to their contact
-    points.  Holds for a settled bed to the residual of its motion."""
+    points; and the floor carries the weight.  Holds for a bed at rest to the residual of its
+    motion.  A rattler (a grain alone on the floor: no rolling resistance) can roll on for
+    seconds and knock the bed's grains now and then, as one did in this bed with the slab cell
+    order of the eleventh session (the floor force then swung by +-0.4 % of the weight), so
+    the settling test leaves rattlers out and the identities are checked on averages over
+    20 samples 50 steps apart (0.4 ms per gap, four times the contact time)."""
     lx = ly = 5 * D
     model = poured_bed(120, lx, ly, dt=8e-6)
-    sim = settle(model, tolerance=1e-6, check_every=250, min_time=0.1, max_time=2.0)
+    sim = settle(model, tolerance=1e-6, check_every=250, min_time=0.1, max_time=2.0,
+                 exclude_rattlers=True)
     assert sim.stop_reason == "settled"
-    start, branch, force = model.contact_list()
-    virial = np.einsum("c,c->", force[:, 2], branch[:, 2])
     g = -model.gravity[2]
-    weight_moment = -g * np.sum(model.mass * (model.x[:, 2] - 0.0))
+    virial = floor = weight_moment = 0.0
+    for _ in range(20):
+        start, branch, force = model.contact_list()
+        virial += np.einsum("c,c->", force[:, 2], branch[:, 2]) / 20
+        wall = np.isclose(start[:, 2] + branch[:, 2], 0.0, atol=1e-12)
+        assert (branch[wall, 2] < 0).all()                     # floor contacts branch down
+        floor += force[wall, 2].sum() / 20
+        weight_moment += -g * np.sum(model.mass * (model.x[:, 2] - 0.0)) / 20
+        for _ in range(50):
+            model.step()
     assert virial < 0                                          # compressive
     assert virial == pytest.approx(weight_moment, rel=2e-3)
-    # the floor carries the weight
-    on_floor = branch[:, 2] < 0
-    wall = np.isclose(start[:, 2] + branch[:, 2], 0.0, atol=1e-12)
-    assert force[wall, 2].sum() == pytest.approx(g * model.mass.sum(), rel=2e-3)
-    assert on_floor[wall].all()
+    assert floor == pytest.approx(g * model.mass.sum(), rel=2e-3)

@@ -51,8 +51,8 @@ def test_list_matches_brute_force(periodic, threads, rng):
 
 
 def test_ranks_follow_cells(rng):
-    """Spheres are ranked by cell along a Morton curve: list partners sit close in rank
-    (memory locality)."""
+    """Spheres are ranked by cell (slabs across the longest axis, a Morton curve in each):
+    list partners sit close in rank (memory locality)."""
     n = 4000
     lo, hi = (0.0, 0.0, 0.0), (0.1, 0.1, 0.02)
     x = rng.uniform(lo, hi, (n, 3))
@@ -61,10 +61,10 @@ def test_ranks_follow_cells(rng):
                                     np.ones((1, 1), np.int8), np.zeros((1, 1)), 0.0, 2e-4, lo, hi,
                                     (False,) * 3, 1e-3)
     rows = np.repeat(np.arange(n), np.diff(start))
-    # cells follow a Morton curve (45 x 45 x 9 cells of about 0.2 spheres): most partners
-    # sit in the same or an adjacent cell a few ranks on, and only pairs across the curve's
-    # large-block boundaries are far apart; in the order the spheres were added, partners
-    # would be ~n / 3 apart in id
+    # 45 x 45 x 9 cells of about 0.2 spheres, slabs of 45 x 9 cells with a Morton curve in
+    # each: most partners sit in the same or an adjacent cell a few ranks on, the rest a slab
+    # (about 80 ranks) on; in the order the spheres were added, partners would be ~n / 3
+    # apart in id
     gap = nbr - rows
     assert np.median(gap) < 0.002 * n
     assert np.percentile(gap, 90) < 0.05 * n
