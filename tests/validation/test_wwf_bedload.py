@@ -237,7 +237,8 @@ def test_creep_case_runs_on_the_tiny_bed(tiny, tmp_path):
     for name in ("u_s", "u_s_ngf", "mu", "phi"):
         assert name in ds and ds[name].attrs["units"]
     a = ds.attrs
-    assert a["top_elevation"] == pytest.approx(tiny.attrs["bed_surface"] - D, rel=1e-12)
+    below = creep.PRESETS["tiny"]["top_below_surface"]
+    assert a["top_elevation"] == pytest.approx(tiny.attrs["bed_surface"] - below * D, rel=1e-12)
     assert np.all(ds["z"].values <= a["top_elevation"])
     assert a["noise_level"] > 0 and a["fluidity_top"] > 0
     err = creep.compare(ds)

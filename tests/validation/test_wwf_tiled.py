@@ -52,8 +52,9 @@ def test_grains_and_populations_copied_into_each_tile(source, tiled):
 def test_tiled_flow_carries_on_as_the_source(source):
     """Stepped on, the two tiles stay copies of each other and of the source restarted the
     same way (a 1 x 1 tiling) to round-off; and that restart *is* the source continued over
-    the same steps, to round-off: the contact histories are carried over pair by pair and the
-    first mapping needs no cover/uncover impulse.  (With the histories zeroed, as before the
+    the same steps, to round-off: the contact histories are carried over pair by pair and so
+    is the grains' last mapping on the lattice (the first step's cover/uncover impulse; it
+    made 0.2-0.7 % of the flow's change here).  (With the histories zeroed, as before the
     eleventh session, the bed's velocity drifted from the continued source's by 3-8 % of the
     flow's own change over these steps, depending on the bed.)"""
     st = load_checkpoint(source)

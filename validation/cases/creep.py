@@ -51,8 +51,12 @@ from continuum.ngf.creep import column_stresses, creep_profile, fit_decay_length
 from continuum.parameters import Channel, Fluid, Grains
 from validation.cases import wwf_bedload
 
+#: the tiny source is a 0.04 s transient whose shear reaches about half a diameter into the
+#: bed: 1 d below the surface its u_s is noise (there, on the eleventh session's realisation,
+#: a gradient of -0.015 1/s, and no creep to start from), 0.5 d below it is sheared
+#: (0.18 1/s); the compact and full runs have developed creep to 1-2 d
 PRESETS = {
-    "tiny": dict(wwf_preset="tiny", tau_star=0.1, top_below_surface=1.0),
+    "tiny": dict(wwf_preset="tiny", tau_star=0.1, top_below_surface=0.5),
     "compact": dict(wwf_preset="compact", tau_star=0.085, top_below_surface=1.0, t_end=2.0),
     "full": dict(wwf_preset="full", tau_star=0.085, top_below_surface=2.0),
 }

@@ -8,8 +8,9 @@ it (docs/wwf_bedload.md, seventh session).  Tiling a run that is already in mome
 mean profile *and* developed turbulence at once: the grains (positions, velocities, spins,
 contact and hydrodynamic loads) and the fluid populations are copied into every tile; the
 tangential contact histories (grain pairs and grain-wall) are carried over pair by pair
-(:func:`tiled_history`), and the coupler maps the grains afresh on the first step (no
-cover/uncover impulse).  The copies are identical at first; the perturbation override,
+(:func:`tiled_history`), and so is the grains' last mapping on the lattice (which nodes
+they covered, the coupler's impulses), so the first step takes the cover/uncover impulse
+as the source's next one would.  A 1 x 1 tiling is the source continued, to round-off.  The copies are identical at first; the perturbation override,
 when non-zero, adds its random velocity field to the tiled fluid (equilibrium difference at
 each node, mass unchanged) so that they decorrelate from the start instead of from round-off.
 
@@ -138,8 +139,34 @@ def apply_state(run_, st, path, tiles, perturbation=None) -> dict:
     if perturbation is not None and np.any(perturbation):
         f_new = _perturbed(f_new, lbm, perturbation)
     lbm.f = f_new
+    _carry_mapping(cpl, st, src_shape[1:], tiles, n_src, n_tot)
     return {"source_time": float(st["dem_time"]), "source_iteration": int(st["iteration"]),
             "tiles": (kx, ky)}
+
+
+def _carry_mapping(cpl, st, src_shape, tiles, n_free, n_total) -> None:
+    """The source's last mapping of the grains on the lattice, tiled: which node each sphere
+    covered (owner ids moved to each tile's copies) and the coupler's per-sphere impulse and
+    reference, so the first step takes the cover/uncover impulse of the grains' motion as
+    the source's next step would (without it the tiny bed's 1 x 1 restart differed from the
+    continued source by 0.2-0.7 % of the flow's change over 12 steps)."""
+    kx, ky = tiles
+    lbm = cpl.lbm
+    n_fixed = n_total - n_free
+    o_src = np.asarray(st["lbm_owner"]).reshape(src_shape)
+    owner = np.empty(tuple(lbm.array_shape), dtype=lbm.owner.dtype)
+    nx, ny = src_shape[0], src_shape[1]
+    for k, (i, j) in enumerate((i, j) for i in range(kx) for j in range(ky)):
+        o = o_src.astype(np.int64)
+        o = np.where(o >= n_free, n_free * kx * ky + (o - n_free) + k * n_fixed, o + k * n_free)
+        owner[i * nx:(i + 1) * nx, j * ny:(j + 1) * ny] = np.where(o_src >= 0, o, o_src)
+    lbm.owner[:] = owner.reshape(lbm.owner.shape)
+    lbm._solid = np.flatnonzero(lbm.owner != -1)
+    for key in ("impulse", "reference"):
+        setattr(cpl, key, _tile_spheres(st[f"cpl_{key}"], n_free, kx * ky))
+    cpl.density_target = float(st["cpl_density_target"])
+    cpl.density_added = float(st["cpl_density_added"])
+    cpl.mapped = bool(st["cpl_mapped"])
 
 
 def source_ids(ids, n_free, n_total, tiles):
