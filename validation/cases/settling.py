@@ -10,9 +10,17 @@ no-slip walls all round; released at rest with its centre 120 mm above the floor
 Reference values.  The paper's abstract (read in a stored copy: "particle Reynolds numbers
 ranging from 1.5 to 31.9", "Stokes number varied from 0.2 to 4", "at bottom impact no
 rebound was observed", simulations at 2-8 grid nodes per sphere radius) confirms the range.
-The E1 terminal velocity ``u_inf = 0.038 m s-1`` (Table 1: ``Re = 1.5``, ``St = 0.19``) is
-taken from the project brief; the table itself could **not** be read here, so that number
-is unconfirmed by this module's author.  With it, ``Re = rho_f u_inf d / eta = 1.48``.
+The paper gives two velocities per case.  Table 1 gives ``u_inf``, the terminal velocity in
+an unbounded fluid (E1: ``u_inf = 0.038 m s-1``, ``Re = 1.5``, ``St = 0.19``; from the
+project brief).  Table 2 gives ``u_max``, the largest falling speed the PIV measured in the
+published box, whose walls hinder the sphere: E1 ``u_max = 0.035986 m s-1``.  Neither
+table could be read here.  ``u_max`` is taken from waLBerla's benchmark of this experiment
+(``lssfau/walberla``, ``apps/benchmarks/FluidParticleCoupling/SettlingSphereInBox.cpp``:
+"expected velocity given as uMax in experiments of ten Cate (Table 2, E1-E4), with uInfty
+from Table 1"), read in a stored copy.  The run's box is the experiment's, so its
+terminal velocity is compared with ``u_max`` (``terminal_velocity_rel_error``); the error
+against ``u_inf`` is kept beside it (``u_inf_rel_error``).  Until the twelfth session the
+case compared with ``u_inf``, a velocity no sphere in this box can reach.
 
 The run: a :class:`~discrete.coupling.CoupledModel` (one DEM sphere with six plane walls,
 one D3Q19 fluid with six bounce-back walls); the fluid carries no gravity, the sphere feels
@@ -56,7 +64,9 @@ ETA = 0.373             # Pa s
 RHO_S = 1120.0          # kg m-3
 D = 0.015               # m
 G = 9.81                # m s-2
-U_INF_E1 = 0.038        # m s-1, ten Cate et al. (2002) Table 1, E1 (unconfirmed here)
+U_INF_E1 = 0.038        # m s-1, ten Cate et al. (2002) Table 1, E1: unbounded fluid
+U_MAX_E1 = 0.035986     # m s-1, ten Cate et al. (2002) Table 2, E1: measured in the box
+                        # (as in waLBerla SettlingSphereInBox.cpp; the paper not read here)
 BOX = (0.100, 0.100, 0.160)
 RELEASE = 0.120         # m, centre above the floor
 
@@ -68,8 +78,14 @@ PRESETS = {
     "full": dict(d_over_dx=10, box=BOX, release=RELEASE, t_end=5.0, n_sub=50,
                  travel=0.009, sample_every=10),
 }
-#: LBM collision operator of every preset (override with ``collision="trt"``)
-COLLISION = "bgk"
+#: LBM collision operator of each preset (override with ``collision=``).  TRT with the magic
+#: parameter 3/16 puts the bounce-back wall where it is for any ``tau`` (docs/lbm.md:
+#: Poiseuille exact at 8 nodes); BGK's wall moves with ``tau`` and slows the sphere: compact
+#: terminal velocity -1.8 % (TRT) against -5.1 % (BGK) of the experiment's (twelfth session,
+#: docs/coupling.md; BGK was every preset's operator until then).  The tiny preset keeps
+#: BGK: at d/dx = 5 TRT lets the sphere rebound from the floor at 0.18 of its falling speed
+#: (BGK: none; the experiment: none), the under-resolved gap of the bouncing case.
+COLLISION = {"tiny": "bgk", "compact": "trt", "full": "trt"}
 
 
 def stokes_velocity(rho_s=RHO_S, rho_f=RHO_F, eta=ETA, d=D, g=G) -> float:
@@ -98,7 +114,7 @@ def build(preset: str = "tiny", **overrides) -> CoupledModel:
     """The coupled model of ``preset`` (keys of :data:`PRESETS` may be overridden)."""
     if preset not in PRESETS:
         raise ValueError(f"preset = {preset!r}: must be one of {', '.join(PRESETS)}")
-    p = {"collision": COLLISION, **PRESETS[preset], **overrides}
+    p = {"collision": COLLISION[preset], **PRESETS[preset], **overrides}
     dx = D / p["d_over_dx"]
     shape = tuple(int(round(b / dx)) for b in p["box"])
     box = tuple(n * dx for n in shape)
@@ -173,7 +189,8 @@ def run(preset: str = "tiny", **overrides) -> xr.Dataset:
              "tau": p["tau"], "travel_target_dx": p["travel"], "kn": p["kn"],
              "collision": p["collision"],
              "restitution": 0.5, "friction": 0.3, "shrink": 0.0,
-             "u_inf_reference": U_INF_E1, "stokes_velocity": stokes_velocity(),
+             "u_inf_reference": U_INF_E1, "u_max_reference": U_MAX_E1,
+             "stokes_velocity": stokes_velocity(),
              "hindered_estimate": hindered_estimate(p["box_m"]),
              "fluid_steps": model.iteration, "stop_reason": sim.stop_reason,
              "wall_time": wall, "travel_warnings": len(caught),
@@ -185,8 +202,17 @@ def run(preset: str = "tiny", **overrides) -> xr.Dataset:
 def compare(ds: xr.Dataset) -> dict:
     """Named errors and indicators.
 
-    terminal_velocity_rel_error
-        ``(max |w| - u_inf) / u_inf`` against ten Cate E1 (0.038 m s-1);
+    terminal_velocity, terminal_velocity_peak
+        the terminal velocity: the largest falling speed averaged over the time the sphere
+        takes to cross one lattice spacing (a running mean over ``dx / max |w|``; the
+        sampled speed jitters by a few per cent as the sphere's surface crosses nodes), and
+        the raw largest sampled speed;
+    terminal_velocity_rel_error, peak_rel_error
+        their errors against the largest falling speed measured in the experiment's box
+        (ten Cate E1, Table 2: ``u_max`` = 0.035986 m s-1), the like-for-like figure for a
+        run in the published box;
+    u_inf_rel_error
+        the terminal velocity's error against E1's unbounded one (Table 1: 0.038 m s-1);
     terminal_velocity_vs_estimate
         ``max |w|`` over :func:`hindered_estimate` of the run's box;
     half_velocity_gap_over_d
@@ -200,7 +226,7 @@ def compare(ds: xr.Dataset) -> dict:
         the largest upward speed after the maximum, over the maximum (0: no rebound);
     terminal_velocity_plateau, plateau_rel_error
         the median falling speed over the samples faster than 90 % of the maximum (the
-        maximum sits on the node-crossing jitter of the plateau), and its error against u_inf;
+        maximum sits on the node-crossing jitter of the plateau), and its error against u_max;
     reacceleration_rel
         after the half-speed point, the largest rise of the falling speed above its running
         minimum, over the maximum: a smooth lubrication slow-down gives 0; the unresolved gap
@@ -211,6 +237,7 @@ def compare(ds: xr.Dataset) -> dict:
     d = float(ds.attrs["diameter"])
     k = int(np.argmax(w))
     u_max = float(w[k])
+    u_term = _crossing_mean_max(np.asarray(ds["time"]), w, float(ds.attrs["dx"]))
     after = w[k:]
     below = np.flatnonzero(after <= 0.5 * u_max)
     if below.size:
@@ -229,11 +256,14 @@ def compare(ds: xr.Dataset) -> dict:
         reacc = float("nan")
     return {
         "terminal_velocity_plateau": plateau,
-        "plateau_rel_error": (plateau - U_INF_E1) / U_INF_E1,
+        "plateau_rel_error": (plateau - U_MAX_E1) / U_MAX_E1,
         "reacceleration_rel": reacc,
-        "terminal_velocity_rel_error": (u_max - U_INF_E1) / U_INF_E1,
-        "terminal_velocity": u_max,
-        "terminal_velocity_vs_estimate": u_max / float(ds.attrs["hindered_estimate"]),
+        "terminal_velocity_rel_error": (u_term - U_MAX_E1) / U_MAX_E1,
+        "peak_rel_error": (u_max - U_MAX_E1) / U_MAX_E1,
+        "u_inf_rel_error": (u_term - U_INF_E1) / U_INF_E1,
+        "terminal_velocity": u_term,
+        "terminal_velocity_peak": u_max,
+        "terminal_velocity_vs_estimate": u_term / float(ds.attrs["hindered_estimate"]),
         "half_velocity_gap_over_d": half_gap,
         "min_gap_over_d": float(gap.min()) / d,
         "penetrates_floor": int(gap.min() < -0.01 * d),
@@ -241,8 +271,17 @@ def compare(ds: xr.Dataset) -> dict:
     }
 
 
+def _crossing_mean_max(t, w, dx) -> float:
+    """Largest running mean of ``w`` over the time one lattice spacing takes at max ``w``
+    (samples equally spaced in ``t``; at least one sample)."""
+    dt = float(t[1] - t[0]) if t.size > 1 else 1.0
+    n = max(1, int(round(dx / (float(w.max()) * dt)))) if w.max() > 0 else 1
+    n = min(n, w.size)
+    return float(np.convolve(w, np.ones(n) / n, mode="valid").max())
+
+
 def plot(ds: xr.Dataset, path, *, overwrite: bool = False):
-    """PNG of ``z(t)`` and ``w(t)`` (with the E1 terminal velocity)."""
+    """PNG of ``z(t)`` and ``w(t)`` (with the E1 velocities ``u_max`` and ``u_inf``)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -255,7 +294,8 @@ def plot(ds: xr.Dataset, path, *, overwrite: bool = False):
     a.set_ylabel("z [mm]")
     a.legend()
     b.plot(t, -np.asarray(ds["w"]), label="grainflow")
-    b.axhline(U_INF_E1, color="k", ls="--", label="ten Cate E1 u_inf")
+    b.axhline(U_MAX_E1, color="k", ls="--", label="ten Cate E1 u_max (experiment, box)")
+    b.axhline(U_INF_E1, color="0.5", ls=":", label="ten Cate E1 u_inf (unbounded)")
     b.set_ylabel("-w [m/s]")
     b.set_xlabel("t [s]")
     b.legend()

@@ -42,3 +42,23 @@ def test_tiny_dataset_contract(tiny, tmp_path):
 def test_unknown_preset():
     with pytest.raises(ValueError, match="preset = 'huge'"):
         settling.build("huge")
+
+
+def test_reference_velocities_are_the_papers_two_kinds():
+    # u_max (measured in the box, Table 2) sits below u_inf (unbounded, Table 1): the box's
+    # walls hinder the sphere, and the run's hindered estimate of the published box agrees
+    assert settling.U_MAX_E1 < settling.U_INF_E1
+    est = settling.hindered_estimate(settling.BOX)
+    assert abs(est / settling.U_MAX_E1 - 1) < 0.2, est
+
+
+@pytest.mark.slow
+def test_compact_terminal_velocity_matches_the_experiment():
+    """Acceptance (issue 6): compact preset (d/dx = 8, the published box), terminal
+    velocity within 5 % of the experiment's measured maximum (ten Cate E1, Table 2)."""
+    ds = settling.run("compact")
+    c = settling.compare(ds)
+    assert abs(c["terminal_velocity_rel_error"]) < 0.05, c
+    assert c["penetrates_floor"] == 0 and c["rebound_speed_rel"] < 0.05, c
+    # the lubrication slow-down near the floor: half speed reached within a diameter
+    assert 0.0 < c["half_velocity_gap_over_d"] < 1.0, c
