@@ -48,6 +48,7 @@ from discrete.simulation import NaNDetected
 
 from . import exchange as X
 from .errors import GeometryMismatch, GrainTooFast, TimeStepMismatch
+from .lubrication import wall_lubrication
 from .parameters import CouplingParameters
 
 _OWN_STATE = ("hydro_force", "hydro_torque", "impulse", "reference", "prev_force", "prev_torque")
@@ -98,6 +99,9 @@ class CoupledModel:
         self._volumes(member)
         self.g_buoyancy = np.asarray(dem.gravity, float) - np.asarray(lbm.params.gravity, float)
         self.rho_f = float(lbm.params.rho)
+        self._lub_spheres = np.flatnonzero(~member & self.mobile)
+        #: this fluid step's lubrication force per sphere (zero without the option)
+        self.lubrication_force = np.zeros((n, 3))
         self.hydro_force = np.zeros((n, 3))
         self.hydro_torque = np.zeros((n, 3))
         self.impulse = np.zeros((n, 6))
@@ -290,7 +294,8 @@ class CoupledModel:
         self.prev_torque = T.copy()
         self.load_force, self.load_torque = fa.copy(), ta.copy()
         fb, tb = self.buoyancy()
-        ext_f = np.where(self.mobile[:, None], fa + fb, 0.0)
+        self._lubricate()
+        ext_f = np.where(self.mobile[:, None], fa + fb + self.lubrication_force, 0.0)
         ext_t = np.where(self.mobile[:, None], ta + tb, 0.0)
         dem = self.dem
         dem.f += ext_f - dem.external_force
@@ -298,6 +303,21 @@ class CoupledModel:
         dem.external_force[:] = ext_f
         dem.external_torque[:] = ext_t
         dem._close_step_forces()           # clump totals F, T from the member loads
+
+    def _lubricate(self) -> None:
+        """The lubrication force of free spheres near plane walls (option; see
+        :mod:`discrete.coupling.lubrication`), from the DEM's present velocities."""
+        lub = self.params.lubrication
+        if lub is None or not len(self.dem.walls) or not self._lub_spheres.size:
+            return
+        dem, k = self.dem, self._lub_spheres
+        eta = self.rho_f * float(self.lbm.params.nu)
+        f = np.zeros_like(self.lubrication_force)
+        for q in range(len(dem.walls)):     # relative to each wall's own velocity
+            f[k] += wall_lubrication(dem.x[k], dem.v[k] - dem.wvel[q], dem.radius[k],
+                                     dem.wpoint[q:q + 1], dem.wnormal[q:q + 1], eta,
+                                     lub.cutoff * self.dx, lub.min_gap)
+        self.lubrication_force = f
 
     def _check_travel(self, x0) -> None:
         """Phase 6: each grain's travel over the fluid step, in lattice spacings."""

@@ -6,6 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .lubrication import Lubrication
+
 
 def _bad(name, value, allowed):
     raise ValueError(f"{name} = {value!r}: must be {allowed}")
@@ -44,6 +46,11 @@ class CouplingParameters:
         bounce-back links, covered and refilled nodes: +0.3 % per second on the compact
         bedload bed without it); the correction changes no momentum
         (:mod:`discrete.lbm.mass`, docs/coupling.md).
+    lubrication
+        ``None`` (the default, the spec's coupling) or a
+        :class:`~discrete.coupling.lubrication.Lubrication`: add the normal lubrication
+        force the lattice does not resolve to every free sphere closer than its cut-off to a
+        plane wall, each fluid step, from the sphere's current velocity (not averaged).
     """
 
     n_sub: int = 50
@@ -54,6 +61,7 @@ class CouplingParameters:
     moving_boundary_impulse: bool = True
     reference_pressure: bool = True
     mass_correction_every: int = 100
+    lubrication: Lubrication | None = None
 
     def __post_init__(self):
         if isinstance(self.n_sub, bool) or int(self.n_sub) != self.n_sub or self.n_sub < 1:
@@ -74,6 +82,8 @@ class CouplingParameters:
         if isinstance(m, bool) or not isinstance(m, (int, np.integer)) or m < 0:
             _bad("mass_correction_every", m, "an integer >= 0 (fluid steps; 0 = never)")
         object.__setattr__(self, "mass_correction_every", int(m))
+        if self.lubrication is not None and not isinstance(self.lubrication, Lubrication):
+            _bad("lubrication", self.lubrication, "None or a Lubrication")
         for name in ("average", "moving_boundary_impulse", "reference_pressure"):
             if not isinstance(getattr(self, name), bool):
                 _bad(name, getattr(self, name), "True or False")

@@ -82,6 +82,7 @@ import xarray as xr
 
 from continuum.dataset import finish_dataset
 from discrete.coupling import CoupledModel, CouplingParameters
+from discrete.coupling.lubrication import Lubrication
 from discrete.dem import (ContactPair, DEMModel, DEMParameters, Interactions, Material,
                           Particles, PlaneWall)
 from discrete.lbm import LBMModel, LBMParameters, Wall
@@ -214,7 +215,8 @@ def build(preset: str = "tiny", **overrides) -> CoupledModel:
         walls=tuple(Wall(axis=a, side=s) for a in range(3) for s in ("low", "high")),
         check_every=100, collision=p["collision"],
         pressure_reference=p.get("pressure_reference", LBMParameters.pressure_reference)))
-    model = CoupledModel(dem, lbm, CouplingParameters(n_sub=n_sub))
+    lub = Lubrication() if p.get("lubrication", False) else None
+    model = CoupledModel(dem, lbm, CouplingParameters(n_sub=n_sub, lubrication=lub))
     model.case = {**p, "dx": dx, "shape": shape, "box_m": box, "dt_fluid": dt_f, "dt_dem": dt,
                   "tau": lbm.tau, "kn": kn, "release": release}
     return model
@@ -273,6 +275,7 @@ def run(preset: str = "tiny", **overrides) -> xr.Dataset:
              "d_over_dx": p["d_over_dx"], "dx": p["dx"], "lattice_shape": np.asarray(p["shape"]),
              "dt_fluid": p["dt_fluid"], "dt_dem": p["dt_dem"], "n_sub": p["n_sub"],
              "tau": p["tau"], "collision": p["collision"], "travel_target_dx": p["travel"],
+             "lubrication": int(bool(p.get("lubrication", False))),
              "kn": p["kn"], "restitution_nominal": E_DRY, "restitution_dry_measured": e_dry,
              "friction": 0.3, "shrink": 0.0, "fluid_steps": model.iteration,
              "stop_reason": sim.stop_reason, "wall_time": wall,

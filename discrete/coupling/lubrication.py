@@ -1,0 +1,68 @@
+"""Lubrication correction for a sphere approaching a plane wall closer than the lattice
+resolves (an option of the coupler; the spec's coupling has none).
+
+Below a gap of about one lattice spacing no fluid node, or a single node layer, is left
+between a sphere and a wall, and the resolved momentum exchange no longer carries the
+squeeze-film force.  The correction adds the part the lattice misses, the leading-order
+normal lubrication force of a sphere of radius ``a`` at gap ``h`` from a plane moving
+towards it at normal speed ``u_n`` (Brenner 1961; Cox & Brenner 1967, leading term
+``6 pi eta a^2 u_n / h``), minus its value at the cut-off gap ``h_c`` so the force starts
+at zero there:
+
+    F = -6 pi eta a^2 (1/h - 1/h_c) u_n n        for h < h_c,  h >= h_min
+
+with ``n`` the wall's unit normal into the fluid and ``u_n = v . n`` (negative while the
+sphere approaches: the force pushes it away; positive while it recedes: the force holds it
+back).  Below ``h_min`` (a roughness, and the contact's overlap) the gap is taken as
+``h_min``.  The cut-off ``h_c = 2/3 dx`` and the roughness ``h_min = 0.0016 a`` are the
+values waLBerla's fluid-particle benchmarks use (``lubricationCutOffDistanceNormal``;
+``LubricationCorrectionKernel``, read here in stored copies of ``lssfau/walberla``);
+tangential and rotational parts and sphere-sphere pairs are not included.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True, kw_only=True)
+class Lubrication:
+    """``cutoff``: ``h_c`` in lattice spacings (in (0, 2]); ``min_gap``: ``h_min`` as a
+    fraction of the sphere's radius (in [0, 0.1], > 0 unless ``cutoff`` bounds the force
+    by itself: it does not)."""
+
+    cutoff: float = 2.0 / 3.0
+    min_gap: float = 0.0016
+
+    def __post_init__(self):
+        c, m = self.cutoff, self.min_gap
+        if isinstance(c, bool) or not isinstance(c, (int, float)) or not (0.0 < c <= 2.0):
+            raise ValueError(f"cutoff = {c!r}: must be in (0, 2] (lattice spacings)")
+        if isinstance(m, bool) or not isinstance(m, (int, float)) or not (0.0 < m <= 0.1):
+            raise ValueError(f"min_gap = {m!r}: must be in (0, 0.1] (fraction of the radius)")
+
+
+def wall_lubrication(x, v, radius, points, normals, eta, h_cut, min_gap):
+    """Normal lubrication force of every sphere on every plane wall, summed per sphere.
+
+    ``x``, ``v``: (n, 3) centres and velocities; ``radius``: (n,); ``points``, ``normals``:
+    (m, 3) a point of each wall and its unit normal into the fluid; ``eta`` dynamic
+    viscosity; ``h_cut`` the cut-off gap; ``min_gap`` the smallest gap over the radius.
+    Returns (n, 3) forces in SI.
+    """
+    x = np.asarray(x, float)
+    v = np.asarray(v, float)
+    a = np.asarray(radius, float)
+    out = np.zeros_like(x)
+    for p, nrm in zip(np.asarray(points, float), np.asarray(normals, float)):
+        h = (x - p) @ nrm - a
+        near = h < h_cut
+        if not near.any():
+            continue
+        hh = np.maximum(h[near], min_gap * a[near])
+        un = v[near] @ nrm
+        mag = -6.0 * math.pi * eta * a[near] ** 2 * (1.0 / hh - 1.0 / h_cut) * un
+        out[near] += mag[:, None] * nrm[None, :]
+    return out
