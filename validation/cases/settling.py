@@ -33,11 +33,12 @@ is not modelled (no lubrication correction).
 
 Presets
 -------
-tiny     d/dx = 5, box 60 x 60 x 90 mm, release 60 mm above the floor, n_sub = 20: the test
-         suite's run (seconds).  A smaller box than the experiment: the walls slow the
-         sphere more.
-compact  d/dx = 8, the published box and release height, the whole trajectory (minutes).
-full     d/dx = 10, the published box (hours on two cores).
+tiny     d/dx = 5, box 60 x 60 x 90 mm, release 60 mm above the floor, n_sub = 20, BGK:
+         the test suite's run (seconds).  A smaller box than the experiment: the walls slow
+         the sphere more.
+compact  d/dx = 8, the published box and release height, the whole trajectory, TRT
+         (about 3 minutes on one core).
+full     d/dx = 10, the published box, TRT (about 5 minutes on one core).
 
 ``run(preset) -> xarray.Dataset`` with the series ``z`` (centre height above the floor),
 ``w`` (vertical velocity) and ``gap`` (``z - d/2``) against ``time``;
