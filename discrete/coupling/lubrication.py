@@ -29,9 +29,8 @@ import numpy as np
 
 @dataclass(frozen=True, kw_only=True)
 class Lubrication:
-    """``cutoff``: ``h_c`` in lattice spacings (in (0, 2]); ``min_gap``: ``h_min`` as a
-    fraction of the sphere's radius (in [0, 0.1], > 0 unless ``cutoff`` bounds the force
-    by itself: it does not)."""
+    """``cutoff``: ``h_c`` in lattice spacings, in (0, 2]; ``min_gap``: ``h_min`` as a
+    fraction of the sphere's radius, in (0, 0.1] (the force has no other bound)."""
 
     cutoff: float = 2.0 / 3.0
     min_gap: float = 0.0016
@@ -44,25 +43,28 @@ class Lubrication:
             raise ValueError(f"min_gap = {m!r}: must be in (0, 0.1] (fraction of the radius)")
 
 
-def wall_lubrication(x, v, radius, points, normals, eta, h_cut, min_gap):
+def wall_lubrication(x, v, radius, points, normals, eta, h_cut, min_gap, velocities=None):
     """Normal lubrication force of every sphere on every plane wall, summed per sphere.
 
     ``x``, ``v``: (n, 3) centres and velocities; ``radius``: (n,); ``points``, ``normals``:
     (m, 3) a point of each wall and its unit normal into the fluid; ``eta`` dynamic
-    viscosity; ``h_cut`` the cut-off gap; ``min_gap`` the smallest gap over the radius.
-    Returns (n, 3) forces in SI.
+    viscosity; ``h_cut`` the cut-off gap; ``min_gap`` the smallest gap over the radius;
+    ``velocities``: (m, 3) the walls' velocities (default at rest).  Returns (n, 3) forces
+    in SI.
     """
     x = np.asarray(x, float)
     v = np.asarray(v, float)
     a = np.asarray(radius, float)
+    points = np.asarray(points, float)
+    vw = np.zeros_like(points) if velocities is None else np.asarray(velocities, float)
     out = np.zeros_like(x)
-    for p, nrm in zip(np.asarray(points, float), np.asarray(normals, float)):
+    for p, nrm, u_wall in zip(points, np.asarray(normals, float), vw):
         h = (x - p) @ nrm - a
         near = h < h_cut
         if not near.any():
             continue
         hh = np.maximum(h[near], min_gap * a[near])
-        un = v[near] @ nrm
+        un = (v[near] - u_wall) @ nrm
         mag = -6.0 * math.pi * eta * a[near] ** 2 * (1.0 / hh - 1.0 / h_cut) * un
         out[near] += mag[:, None] * nrm[None, :]
     return out

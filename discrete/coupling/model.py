@@ -313,10 +313,8 @@ class CoupledModel:
         dem, k = self.dem, self._lub_spheres
         eta = self.rho_f * float(self.lbm.params.nu)
         f = np.zeros_like(self.lubrication_force)
-        for q in range(len(dem.walls)):     # relative to each wall's own velocity
-            f[k] += wall_lubrication(dem.x[k], dem.v[k] - dem.wvel[q], dem.radius[k],
-                                     dem.wpoint[q:q + 1], dem.wnormal[q:q + 1], eta,
-                                     lub.cutoff * self.dx, lub.min_gap)
+        f[k] = wall_lubrication(dem.x[k], dem.v[k], dem.radius[k], dem.wpoint, dem.wnormal, eta,
+                                lub.cutoff * self.dx, lub.min_gap, velocities=dem.wvel)
         self.lubrication_force = f
 
     def _check_travel(self, x0) -> None:

@@ -215,7 +215,7 @@ def compare(ds: xr.Dataset) -> dict:
     u_inf_rel_error
         the terminal velocity's error against E1's unbounded one (Table 1: 0.038 m s-1);
     terminal_velocity_vs_estimate
-        ``max |w|`` over :func:`hindered_estimate` of the run's box;
+        the terminal velocity over :func:`hindered_estimate` of the run's box;
     half_velocity_gap_over_d
         the gap (over ``d``) at which the falling speed, after its maximum, has dropped to
         half the maximum (the lubrication/wall slow-down; NaN if never);
@@ -276,8 +276,8 @@ def _crossing_mean_max(t, w, dx) -> float:
     """Largest running mean of ``w`` over the time one lattice spacing takes at max ``w``
     (samples equally spaced in ``t``; at least one sample)."""
     dt = float(t[1] - t[0]) if t.size > 1 else 1.0
-    n = max(1, int(round(dx / (float(w.max()) * dt)))) if w.max() > 0 else 1
-    n = min(n, w.size)
+    top = float(w.max())
+    n = min(max(1, int(round(dx / (top * dt)))), w.size) if top > 0 else 1
     return float(np.convolve(w, np.ones(n) / n, mode="valid").max())
 
 

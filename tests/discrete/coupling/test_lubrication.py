@@ -92,3 +92,12 @@ def test_the_coupler_adds_it_to_the_dem_load_near_the_floor():
     expect = 6 * math.pi * eta * a ** 2 * (1 / (0.3 * dx) - 1 / hc) * 0.2
     assert f[2] == pytest.approx(expect, rel=1e-6)
     assert loads[True][0][2] - loads[False][0][2] == pytest.approx(f[2], rel=1e-9)
+
+
+def test_a_moving_wall_acts_on_the_relative_normal_velocity():
+    # a floor rising at 0.2 m/s under a sphere at rest squeezes it as a sphere falling at 0.2
+    x = np.array([[0.0, 0.0, A + 2e-4]])
+    moving = wall_lubrication(x, np.zeros((1, 3)), [A], *FLOOR, ETA, 1e-3, 1e-3,
+                              velocities=np.array([[0.5, 0.0, 0.2]]))
+    falling = wall_lubrication(x, np.array([[0.0, 0.0, -0.2]]), [A], *FLOOR, ETA, 1e-3, 1e-3)
+    assert np.array_equal(moving, falling)
