@@ -23,8 +23,10 @@ the sphere moves ``travel`` lattice spacings per fluid step at ``U_REF = 0.45 m 
 particle Reynolds number at impact is about 90 while the coupler allows only 0.02 dx of
 travel per fluid step.  The floor contact is a linear spring-dashpot with dry restitution
 ``E_DRY = 0.97`` (steel on glass, the order of the dry values in Gondret et al. 2002 and
-Joseph et al. 2001; the DEM enforces no attraction), contact time 40 DEM steps, i.e. 0.8 of
-one fluid step.  The effective dry restitution of that contact law is *measured* by
+Joseph et al. 2001; the DEM enforces no attraction), contact time ``contact_steps`` = 40 DEM
+steps, i.e. 0.8 of one fluid step (a longer contact, several fluid steps as in resolved
+simulations that stretch the collision, is one override away; docs/coupling.md gives the
+measured effect).  The effective dry restitution of that contact law is *measured* by
 :func:`measured_dry_restitution` (a DEM-only collision at the impact speed) and that value
 is the ``e_dry`` used in the ratios.
 
@@ -100,11 +102,11 @@ LEGENDRE_K = 35.0       # e_wet/e_dry = exp(-K/St), Legendre et al. 2005 (unconf
 
 PRESETS = {
     "tiny": dict(d_over_dx=5, box_d=(5.0, 5.0, 6.0), release_gap_d=1.4, n_sub=50,
-                 travel=0.009, contacts=1, t_end=0.25, collision="bgk"),
+                 travel=0.009, contacts=1, t_end=0.25, collision="bgk", contact_steps=40),
     "compact": dict(d_over_dx=8, box_d=(6.0, 6.0, 7.0), release_gap_d=1.4, n_sub=50,
-                    travel=0.009, contacts=2, t_end=0.4, collision="bgk"),
+                    travel=0.009, contacts=2, t_end=0.4, collision="bgk", contact_steps=40),
     "full": dict(d_over_dx=12, box_d=(8.0, 8.0, 8.0), release_gap_d=1.4, n_sub=50,
-                 travel=0.009, contacts=2, t_end=0.4, collision="bgk"),
+                 travel=0.009, contacts=2, t_end=0.4, collision="bgk", contact_steps=40),
 }
 
 
@@ -199,8 +201,8 @@ def build(preset: str = "tiny", **overrides) -> CoupledModel:
     n_sub = p["n_sub"]
     dt = dt_f / n_sub
     mass = RHO_S * math.pi / 6 * D ** 3
-    # floor contact: contact time 40 DEM steps (the DEM refuses below 20)
-    kn = mass * (math.pi / (40 * dt)) ** 2
+    # floor contact: contact time ``contact_steps`` DEM steps (the DEM refuses below 20)
+    kn = mass * (math.pi / (p["contact_steps"] * dt)) ** 2
     release = D / 2 + p["release_gap_d"] * D          # centre height
     if release + D / 2 > box[2] - D:
         raise ValueError(f"box height {box[2]!r} m leaves less than d above the sphere")
@@ -276,7 +278,9 @@ def run(preset: str = "tiny", **overrides) -> xr.Dataset:
              "dt_fluid": p["dt_fluid"], "dt_dem": p["dt_dem"], "n_sub": p["n_sub"],
              "tau": p["tau"], "collision": p["collision"], "travel_target_dx": p["travel"],
              "lubrication": int(bool(p.get("lubrication", False))),
-             "kn": p["kn"], "restitution_nominal": E_DRY, "restitution_dry_measured": e_dry,
+             "kn": p["kn"], "contact_dem_steps": p["contact_steps"],
+             "contact_fluid_steps": p["contact_steps"] / p["n_sub"],
+             "restitution_nominal": E_DRY, "restitution_dry_measured": e_dry,
              "friction": 0.3, "shrink": 0.0, "fluid_steps": model.iteration,
              "stop_reason": sim.stop_reason, "wall_time": wall,
              "travel_warnings": len(caught),

@@ -48,6 +48,38 @@ def test_trt_magic_poiseuille_is_exact(tau):
         assert poiseuille_error(8, tau=tau) > 1e-2
 
 
+def _mean_flux_ratio(H, tau, collision):
+    """Steady mean velocity between bounce-back plates over the continuum Poiseuille mean,
+    both for the same body force, from a run of ``3 H^2 / nu`` steps (lattice units)."""
+    dx, g_l = 1e-3, 1e-6
+    dt = (tau - 0.5) * dx * dx / (3 * NU)
+    nu_l = (tau - 0.5) / 3
+    m = LBMModel(LBMParameters(shape=(2, H, 2), dx=dx, dt=dt, rho=RHO, nu=NU,
+                               gravity=(g_l * dx / dt ** 2, 0, 0), walls=_walls_y(),
+                               collision=collision))
+    for _ in range(int(3 * H * H / nu_l)):
+        m.step()
+    _, u = m.fields()
+    y = np.arange(H) + 0.5 - H / 2
+    continuum = g_l / (2 * nu_l) * (H * H / 4 - y ** 2)
+    return (u[0, 0, :, 0] * dt / dx).mean() / continuum.mean()
+
+
+@pytest.mark.parametrize("H", [2, 3])
+def test_narrow_bgk_channel_conducts_what_the_bounce_back_slip_law_gives(H):
+    """Steady flow through a channel of H nodes with half-way bounce-back: the lattice
+    profile is the parabola plus the slip term ``g (16 Lambda - 3) / (24 nu)`` (Ginzburg
+    2008), so its mean over the continuum mean is ``(2 (H^2 - 1) + 16 Lambda) / (2 H^2 + 1)``
+    with ``Lambda = (tau - 1/2)^2`` for BGK and 3/16 for TRT with the magic parameter.  As
+    ``tau -> 1/2`` BGK passes 2/3 of the flow through two nodes and none through one: the
+    over-resisted last lattice spacing of the bouncing case (docs/coupling.md)."""
+    tau = 0.51
+    lam = (tau - 0.5) ** 2
+    expected = (2 * (H * H - 1) + 16 * lam) / (2 * H * H + 1)
+    assert _mean_flux_ratio(H, tau, "bgk") == pytest.approx(expected, rel=1e-6)
+    assert _mean_flux_ratio(H, tau, "trt") == pytest.approx(1.0, rel=1e-6)
+
+
 def test_couette_moving_wall():
     H, tau, U = 16, 0.9, 0.05
     dx = 1e-3 / H
