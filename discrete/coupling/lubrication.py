@@ -9,15 +9,23 @@ towards it at normal speed ``u_n`` (Brenner 1961; Cox & Brenner 1967, leading te
 ``6 pi eta a^2 u_n / h``), minus its value at the cut-off gap ``h_c`` so the force starts
 at zero there:
 
-    F = -6 pi eta a^2 (1/h - 1/h_c) u_n n        for h < h_c,  h >= h_min
+    F = -6 pi eta a^2 (1/max(h, h_min) - 1/h_c) u_n n        for 0 < h < h_c
 
 with ``n`` the wall's unit normal into the fluid and ``u_n = v . n`` (negative while the
 sphere approaches: the force pushes it away; positive while it recedes: the force holds it
-back).  Below ``h_min`` (a roughness, and the contact's overlap) the gap is taken as
-``h_min``.  The cut-off ``h_c = 2/3 dx`` and the roughness ``h_min = 0.0016 a`` are the
-values waLBerla's fluid-particle benchmarks use (``lubricationCutOffDistanceNormal``;
-``LubricationCorrectionKernel``, read here in stored copies of ``lssfau/walberla``);
-tangential and rotational parts and sphere-sphere pairs are not included.
+back).  Below ``h_min`` (a roughness) the gap is taken as ``h_min``; while the surfaces
+overlap (``h <= 0``, the contact law acting) there is no correction, as in waLBerla's
+kernel ("for negative gap sizes ... no lubrication corrections are applied").  Clamped
+through the contact instead, the force would act as a dashpot of ``6 pi eta a^2 / h_min``
+in parallel with the contact spring, and the loss would grow with the contact's (numerical)
+duration: with a contact of 60 fluid steps it lowered the tiny bouncing case's
+``e_wet/e_dry`` from 0.92 to 0.45 (docs/coupling.md).  The cut-off ``h_c = 2/3 dx`` is
+waLBerla's (``lubricationCutOffDistanceNormal``; ``LubricationCorrectionKernel``, read
+here in stored copies of ``lssfau/walberla``); its wet-collision benchmarks take the
+roughness ``h_min`` between 0.0005 a (``SphereWallCollision``) and 0.002 a
+(``ObliqueWetCollision``, Joseph et al.'s steel sphere in glycerol), and the default
+0.0016 a lies in that range.  Tangential and rotational parts and sphere-sphere pairs are
+not included.
 """
 from __future__ import annotations
 
@@ -60,7 +68,7 @@ def wall_lubrication(x, v, radius, points, normals, eta, h_cut, min_gap, velocit
     out = np.zeros_like(x)
     for p, nrm, u_wall in zip(points, np.asarray(normals, float), vw):
         h = (x - p) @ nrm - a
-        near = h < h_cut
+        near = (h < h_cut) & (h > 0.0)       # none while the surfaces overlap
         if not near.any():
             continue
         hh = np.maximum(h[near], min_gap * a[near])

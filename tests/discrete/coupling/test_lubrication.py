@@ -29,13 +29,15 @@ def test_leading_order_squeeze_force_minus_its_cutoff_value():
     assert r == pytest.approx((1e6 - 1e3) / (5e5 - 1e3), rel=1e-12)
 
 
-def test_zero_at_and_beyond_the_cutoff_and_bounded_by_the_roughness():
+def test_zero_at_and_beyond_the_cutoff_bounded_by_the_roughness_and_off_in_contact():
     hc = 1e-3
     assert _force(hc, -0.2, hc)[2] == 0.0 and _force(2 * hc, -0.2, hc)[2] == 0.0
     assert _force(0.999 * hc, -0.2, hc)[2] > 0.0
     floor_value = _force(1e-3 * A, -0.2, hc, 1e-3)[2]
-    for h in (1e-4 * A, 0.0, -0.01 * A):          # below h_min, and in contact: clamped
+    for h in (1e-4 * A, 1e-9 * A):               # below h_min: clamped
         assert _force(h, -0.2, hc, 1e-3)[2] == pytest.approx(floor_value, rel=1e-12)
+    for h in (0.0, -1e-9 * A, -0.01 * A):         # surfaces in contact: the contact law alone
+        assert np.all(_force(h, -0.2, hc, 1e-3) == 0.0)
 
 
 def test_any_wall_orientation_and_the_sum_over_walls():
