@@ -53,8 +53,9 @@ def test_tiny_bouncing_physics(tiny):
 @pytest.mark.xfail(strict=True, reason=(
     "known model deficiency (docs/coupling.md, bouncing case): with the spec's BGK LBM at "
     "tau = 0.5013 the last 0.3 d of the approach is over-resisted (85 % of the impact speed "
-    "lost before contact) and the sphere hops by 0.006 d only; a strict xfail, so a fix "
-    "shows up as a failure here"))
+    "lost before contact; BGK's bounce-back slip law closes the last one-node gap) and the "
+    "sphere hops by 0.006 d only, while TRT with the lubrication correction rebounds at "
+    "0.93 e_dry; a strict xfail, so a fix shows up as a failure here"))
 def test_tiny_rebound_height_and_published_ratio(tiny):
     c = bouncing.compare(tiny)
     # a measurable rebound (more than 1 % of d)
