@@ -17,3 +17,16 @@ CASES = {
     "creep": "validation.cases.creep",
     "narrow_flume": "validation.cases.narrow_flume",
 }
+
+
+def merge_overrides(preset_params: dict, overrides: dict, optional=()) -> dict:
+    """``preset_params`` updated with ``overrides``; raises ``ValueError`` naming any key
+    that is neither a preset parameter nor in ``optional`` (a typo would otherwise be
+    ignored and the run would silently use the preset's value)."""
+    allowed = set(preset_params) | set(optional)
+    unknown = sorted(set(overrides) - allowed)
+    if unknown:
+        raise ValueError(f"overrides {unknown!r}: not parameters of the case "
+                         f"(allowed: {', '.join(sorted(allowed))})")
+    return {**preset_params, **overrides}
+

@@ -89,6 +89,7 @@ from discrete.dem import (ContactPair, DEMModel, DEMParameters, Interactions, Ma
                           Particles, PlaneWall)
 from discrete.lbm import LBMModel, LBMParameters, Wall
 from discrete.simulation import Simulation
+from validation.cases import merge_overrides
 
 RHO_F = 1203.0          # kg m-3
 ETA = 0.0502            # Pa s
@@ -108,6 +109,10 @@ PRESETS = {
     "full": dict(d_over_dx=12, box_d=(8.0, 8.0, 8.0), release_gap_d=1.4, n_sub=50,
                  travel=0.009, contacts=2, t_end=0.4, collision="bgk", contact_steps=40),
 }
+
+#: keys ``build``/``run`` take besides the preset's: the LBM's pressure reference and the
+#: lubrication correction (off unless ``lubrication=True``)
+OPTIONAL = ("pressure_reference", "lubrication")
 
 
 def stokes_number(u, rho_s=RHO_S, d=D, eta=ETA) -> float:
@@ -189,10 +194,11 @@ def measured_dry_restitution(kn, dt, u_in=0.4) -> float:
 
 
 def build(preset: str = "tiny", **overrides) -> CoupledModel:
-    """The coupled model of ``preset`` (keys of :data:`PRESETS` may be overridden)."""
+    """The coupled model of ``preset`` (keys of :data:`PRESETS` and :data:`OPTIONAL` may be
+    overridden; any other key raises ``ValueError``)."""
     if preset not in PRESETS:
         raise ValueError(f"preset = {preset!r}: must be one of {', '.join(PRESETS)}")
-    p = {**PRESETS[preset], **overrides}
+    p = merge_overrides(PRESETS[preset], overrides, OPTIONAL)
     dx = D / p["d_over_dx"]
     shape = tuple(int(round(b * D / dx)) for b in p["box_d"])
     box = tuple(n * dx for n in shape)

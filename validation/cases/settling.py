@@ -59,6 +59,7 @@ from discrete.dem import (ContactPair, DEMModel, DEMParameters, Interactions, Ma
                           Particles, PlaneWall)
 from discrete.lbm import LBMModel, LBMParameters, Wall
 from discrete.simulation import Simulation
+from validation.cases import merge_overrides
 
 RHO_F = 970.0           # kg m-3
 ETA = 0.373             # Pa s
@@ -112,10 +113,11 @@ def hindered_estimate(box, d=D, rho_s=RHO_S, rho_f=RHO_F, eta=ETA, g=G) -> float
 
 
 def build(preset: str = "tiny", **overrides) -> CoupledModel:
-    """The coupled model of ``preset`` (keys of :data:`PRESETS` may be overridden)."""
+    """The coupled model of ``preset`` (keys of :data:`PRESETS` and ``collision`` may be
+    overridden; any other key raises ``ValueError``)."""
     if preset not in PRESETS:
         raise ValueError(f"preset = {preset!r}: must be one of {', '.join(PRESETS)}")
-    p = {"collision": COLLISION[preset], **PRESETS[preset], **overrides}
+    p = merge_overrides({"collision": COLLISION[preset], **PRESETS[preset]}, overrides)
     dx = D / p["d_over_dx"]
     shape = tuple(int(round(b / dx)) for b in p["box"])
     box = tuple(n * dx for n in shape)

@@ -79,3 +79,9 @@ def test_tiny_dataset_contract(tiny, tmp_path):
 def test_unknown_preset():
     with pytest.raises(ValueError, match="preset = 'huge'"):
         bouncing.build("huge")
+
+
+def test_unknown_override_is_refused_with_the_allowed_keys():
+    # a typo must not run the preset's value silently
+    with pytest.raises(ValueError, match=r"overrides \['contact_step'\].*allowed: .*travel"):
+        bouncing.build("tiny", contact_step=500)

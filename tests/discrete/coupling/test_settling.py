@@ -44,6 +44,12 @@ def test_unknown_preset():
         settling.build("huge")
 
 
+def test_unknown_override_is_refused_with_the_allowed_keys():
+    # a typo must not run the preset's value silently
+    with pytest.raises(ValueError, match=r"overrides \['contact_step'\].*allowed: .*travel"):
+        settling.build("tiny", contact_step=500)
+
+
 def test_reference_velocities_are_the_papers_two_kinds():
     # u_max (measured in the box, Table 2) sits below u_inf (unbounded, Table 1): the box's
     # walls hinder the sphere, and the run's hindered estimate of the published box agrees
