@@ -29,4 +29,3 @@ def merge_overrides(preset_params: dict, overrides: dict, optional=()) -> dict:
         raise ValueError(f"overrides {unknown!r}: not parameters of the case "
                          f"(allowed: {', '.join(sorted(allowed))})")
     return {**preset_params, **overrides}
-

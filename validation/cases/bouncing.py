@@ -290,12 +290,19 @@ def run(preset: str = "tiny", **overrides) -> xr.Dataset:
              "friction": 0.3, "shrink": 0.0, "fluid_steps": model.iteration,
              "stop_reason": sim.stop_reason, "wall_time": wall,
              "travel_warnings": len(caught),
-             "lubrication_correction": "none (spec LBM)",
+             "lubrication_correction": _lubrication_text(model.params.lubrication),
              "reference": "Gondret, Lance & Petit 2002, Phys. Fluids 14, 643; Joseph et al. "
                           "2001, J. Fluid Mech. 433, 329; exp(-35/St) attributed to Legendre "
                           "et al. 2005 (unconfirmed here)"}
     return finish_dataset(ds, title="single sphere bouncing on a wall in a viscous liquid",
                           model="grainflow DEM-LBM (discrete.coupling)", attrs=attrs)
+
+
+def _lubrication_text(lub) -> str:
+    if lub is None:
+        return "none (spec LBM)"
+    return (f"normal sphere-wall squeeze force, cut-off {lub.cutoff:g} dx, h_min "
+            f"{lub.min_gap:g} a, none in contact (discrete.coupling.lubrication)")
 
 
 def first_contact(ds: xr.Dataset) -> int:
