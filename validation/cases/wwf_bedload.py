@@ -102,6 +102,7 @@ from discrete.homogenise.surface import bed_surface
 from discrete.lbm import LBMModel, LBMParameters, Wall
 from discrete.simulation import Simulation, load_checkpoint
 
+from . import merge_overrides
 # the initial fluid, and the case protocol's compare and plot, live in their own modules
 from .wwf_initial import check_profile_source, describe as describe_initial, \
     developed_profile, initial_perturbation, log_law  # noqa: F401
@@ -167,12 +168,8 @@ def parameters(preset="tiny", group="base", tau_star=DEFAULT_TAU_STAR, **overrid
     parameter, its value and the allowed range)."""
     _check_choice("preset", preset, PRESETS)
     _check_choice("group", group, GROUPS)
-    p = {**PRESETS[preset], **GROUPS[group], **FLUID_OPTIONS, **BED_OPTIONS}
-    unknown = set(overrides) - set(p)
-    if unknown:
-        raise ValueError(f"overrides {sorted(unknown)!r}: not parameters of the case "
-                         f"(allowed: {', '.join(sorted(p))})")
-    p.update(overrides)
+    p = merge_overrides({**PRESETS[preset], **GROUPS[group], **FLUID_OPTIONS, **BED_OPTIONS},
+                        overrides)
     lo, hi = TAU_STAR_RANGE
     if not (isinstance(tau_star, (int, float)) and math.isfinite(tau_star)
             and lo <= tau_star <= hi):
