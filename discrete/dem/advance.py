@@ -7,14 +7,17 @@ to each, about a tenth of a two-thread step.  :func:`advance` runs the same two 
 step's first half) in a compiled loop and returns to Python only when the neighbour list needs
 a rebuild, an overlap exceeds its limit or the requested steps are done, so the results are
 bit-identical to stepping one at a time.  The threaded flavour calls the threaded kernels
-(numba runs their parallel loops from the compiled caller).
+(numba runs their parallel loops from the compiled caller); :data:`advance_fused` runs each
+step in one parallel region instead (:mod:`discrete.dem.fused`), with the same results.
 """
 from __future__ import annotations
 
 import types
 
 from ._jit import jit
-from .pairs import pair_forces
+from .fused import fused_step
+from .mirror import copy_histories
+from .pairs import pair_forces, pair_table
 from .walls import close_step_ranked
 
 _pair_serial, _pair_threaded = pair_forces.serial, pair_forces.threaded
@@ -46,16 +49,48 @@ def _advance(normal, tangential, cohesion, P, start, nbr, code, shifts, hist, kn
     return k, pm, wm, moved, time
 
 
-def _flavour(suffix, pair, close):
-    """:func:`_advance` calling the given kernels, compiled under its own name (numba names
-    its cache files after the qualified name: the flavours must not share them)."""
-    g = dict(globals(), _pair=pair, _close=close)
-    f = types.FunctionType(_advance.__code__, g, "_advance" + suffix)
-    f.__qualname__ = "_advance" + suffix
+def _advance_fused(normal, tangential, cohesion, P, Pw, start, nbr, code, shifts, hist, hm, mstart, mk, mrow,
+                   kn_t, kt_t, zeta_t, mu_t, eps_t, sigma, rcoh, dt, bounds, blocks, fbuf, tbuf, mfb, mtb, worst,
+                   gamma_t, uniform, order, fext, text, loads, wpoint, wnormal, wvel, wmat, whr, defined, gravity,
+                   fr, tqr, wwr, Pn, xbr, moved_t, wmaxs, moved, n, rebuild_sq, overlap_limit, time):
+    """:func:`_advance` with :func:`fused_step`: the same stops and
+    returns; ``P`` holds the final state (``Pw`` is scratch, overwritten)."""
+    copy_histories(hist, mk, hm)
+    Pw[:, :] = P
+    ptab = pair_table(kn_t, kt_t, zeta_t, mu_t, gamma_t, eps_t)
+    Pr = P
+    k = 0
+    pm = 0.0
+    wm = 0.0
+    while k < n and not moved > rebuild_sq:
+        pm, wm, moved = _step(normal, tangential, cohesion, Pr, Pw, start, nbr, code, shifts, hist, hm, mstart, mk,
+                              mrow, ptab, sigma, rcoh, dt, bounds, blocks, fbuf, tbuf, mfb, mtb, worst, uniform,
+                              order, fext, text, loads, wpoint, wnormal, wvel, wmat, whr, kn_t, kt_t, zeta_t,
+                              mu_t, defined, gravity, fr, tqr, wwr, Pn, xbr, moved_t, wmaxs)
+        k += 1
+        Pr, Pw = Pw, Pr
+        if pm > overlap_limit or wm > overlap_limit:
+            break        # (the clock stays before this step, as step() leaves it when it raises)
+        time += dt
+    if k % 2 == 1:
+        P[:, :] = Pr
+    return k, pm, wm, moved, time
+
+
+def _flavour(func, suffix, **kernels):
+    """``func`` calling the given kernels, compiled under its own name (numba names its
+    cache files after the qualified name: the flavours must not share them)."""
+    g = dict(globals(), **kernels)
+    name = func.__name__ + suffix
+    f = types.FunctionType(func.__code__, g, name)
+    f.__qualname__ = name
     f.__module__ = __name__
     return jit(f)
 
 
 #: index with the model's ``_par`` like the kernels (:class:`discrete.dem._jit.Dual`)
-advance = {False: _flavour("_serial", _pair_serial, _close_serial),
-           True: _flavour("_threaded", _pair_threaded, _close_threaded)}
+advance = {False: _flavour(_advance, "_serial", _pair=_pair_serial, _close=_close_serial),
+           True: _flavour(_advance, "_threaded", _pair=_pair_threaded, _close=_close_threaded)}
+#: the same with one parallel region per step (:mod:`discrete.dem.fused`)
+advance_fused = {False: _flavour(_advance_fused, "_serial", _step=fused_step.serial),
+                 True: _flavour(_advance_fused, "_threaded", _step=fused_step.threaded)}

@@ -27,12 +27,15 @@ def rain_positions(radii, box_lo, box_hi, z_start, *, rng, gap=0.1) -> np.ndarra
     iy, ix = np.divmod(rest, nx)
     pos = np.stack([lo[0] + (ix + 0.5) * (hi[0] - lo[0]) / nx, lo[1] + (iy + 0.5) * (hi[1] - lo[1]) / ny,
                     z_start + layer * s], 1)
+    jitter = np.empty((n, 3))
+    jitter[:, :2] = rng.uniform(-1, 1, (n, 2))
+    jitter[:, 2] = rng.uniform(-1, 1, n)
+    site = rng.permutation(n)  # grain i takes site[i]; its jitter is sized by its own radius
     room = np.maximum(0.5 * s - r, 0.0)[:, None]
-    pos[:, :2] += rng.uniform(-1, 1, (n, 2)) * room * 0.9
-    pos[:, 2] += rng.uniform(-1, 1, n) * room[:, 0] * 0.9
+    pos = pos[site] + jitter[site] * room * 0.9
     if pos[:, 2].max() + r.max() > hi[2]:
         raise ValueError(f"{n} grains need a box up to z = {pos[:, 2].max() + r.max():.4g} m; box_hi z = {hi[2]}")
-    return pos[rng.permutation(n)]
+    return pos
 
 
 def floor_layer(rng, lx, ly, d, tries=20000) -> np.ndarray:

@@ -13,6 +13,8 @@ import numpy as np
 from . import forces, integrators, neighbours, pairs
 from ._jit import use_threads
 from .advance import advance as advance_steps
+from .advance import advance_fused
+from .mirror import balanced_bounds, mirror_lists
 from .clumps import quat_matrix
 from .contacts import cohesion_law, kernel_arg, normal_law, tangential_law
 from .errors import EnergyBlowUp, ExcessiveOverlap, NaNDetected, TimeStepTooLarge
@@ -200,14 +202,7 @@ class DEMModel:
         threads = numba.get_num_threads()
         self._buffers(threads)
         lim = self.params.max_overlap_fraction
-        k, pair_max, wall_max, self._ahead_moved, t = advance_steps[self._par](
-            self._normal_arg, self._tangential_arg, self._cohesion_arg, self.P, self.start, self.nbr, self.code,
-            self.shifts, self.hist, self.kn_t, self.kt_t, self.zeta_t, self.mu_t, self.eps_t, self.sigma,
-            self.rcoh, self.dt, self.bounds, self.blocks, self.fbuf, self.tbuf, self.worst, self.gamma_t,
-            self._uniform_material, self.order, self._external_force, self._external_torque,
-            int(self._loads_used), self.wpoint, self.wnormal, self.wvel, self.wmat, self.whr, self.defined,
-            self.gravity, self.fr, self.tqr, self.wwr, self.Pn, self.xbr, self._moved, self._ahead_moved, n,
-            (0.5 * self.params.skin) ** 2, lim, self.time)
+        k, pair_max, wall_max, self._ahead_moved, t = self._advance_compiled(n, lim)
         if k == 0:           # the list needs a rebuild first
             self.step()
             return 1
@@ -221,6 +216,23 @@ class DEMModel:
         if self.iteration % g == 0:
             self.check_guards()
         return k
+
+    def _advance_compiled(self, n: int, lim: float):
+        """Up to ``n`` steps in a compiled loop (:mod:`discrete.dem.advance`): one parallel
+        region per step when threaded (:mod:`discrete.dem.fused`), the two passes otherwise."""
+        common = (self.kn_t, self.kt_t, self.zeta_t, self.mu_t, self.eps_t, self.sigma, self.rcoh, self.dt,
+                  self.bounds, self.blocks, self.fbuf, self.tbuf)
+        loads = (self._uniform_material, self.order, self._external_force, self._external_torque,
+                 int(self._loads_used), self.wpoint, self.wnormal, self.wvel, self.wmat, self.whr, self.defined,
+                 self.gravity, self.fr, self.tqr, self.wwr, self.Pn, self.xbr, self._moved)
+        laws = (self._normal_arg, self._tangential_arg, self._cohesion_arg)
+        tail = (self._ahead_moved, n, (0.5 * self.params.skin) ** 2, lim, self.time)
+        if self._par:
+            return advance_fused[True](*laws, self.P, self._P2, self.start, self.nbr, self.code, self.shifts,
+                                       self.hist, self._hm, self._mstart, self._mk, self._mrow, *common, self._mfb,
+                                       self._mtb, self.worst, self.gamma_t, *loads, self._wmaxs, *tail)
+        return advance_steps[False](*laws, self.P, self.start, self.nbr, self.code, self.shifts, self.hist,
+                                    *common, self.worst, self.gamma_t, *loads, *tail)
 
     def _step_ranked(self) -> None:
         if self._touched:
@@ -370,12 +382,20 @@ class DEMModel:
         if nt != self._threads:
             self._threads = nt
             n = self.P.shape[0]
-            self.bounds = neighbours.chunk_bounds(self.start, nt)
+            # threads: ranges balanced for the fused step's mirrored cross entries
+            self.bounds = balanced_bounds(self.start, self.nbr, nt) if nt > 1 else neighbours.chunk_bounds(
+                self.start, nt)
             self._moved = np.zeros(nt)
             self.blocks = neighbours.chunk_blocks(self.start, self.nbr, self.bounds)
             self.fbuf = np.zeros((nt, n, 3))  # cleared by each thread in the pair pass
             self.tbuf = np.zeros((nt, n, 3))
             self.worst = np.zeros((nt, 3))
+            self._wmaxs = np.zeros(nt)
+            self._mstart, self._mk, self._mrow = mirror_lists(self.start, self.nbr, self.bounds)
+            self._hm = np.zeros((len(self._mk), 3))
+            self._mfb = np.zeros((nt, n, 3))  # only the rows of cross-entry partners are ever written
+            self._mtb = np.zeros((nt, n, 3))
+            self._P2 = np.empty_like(self.P)
 
     def _forces(self, update: int, kick: int, drift: int = 0, threads: int | None = None):
         self._buffers(threads)

@@ -1,8 +1,8 @@
 """The pair pass: one pass over the half Verlet list (Newton's third law), per-thread buffers,
 the contact law evaluated on batches of contacts.
 
-Threads take contiguous ranges of ranks with about equal pair counts
-(:func:`discrete.dem.neighbours.chunk_bounds`) and accumulate into their own force/torque
+Threads take contiguous ranges of ranks with about equal work
+(:func:`discrete.dem.mirror.balanced_bounds`) and accumulate into their own force/torque
 buffer (no atomics, no races); the buffers are summed (and cleared) in a fixed order, so a
 run is deterministic for a given thread count.
 
@@ -55,6 +55,17 @@ def pair_forces(normal, tangential, cohesion, P, start, nbr, code, shifts, hist,
     contact is the same as one pair at a time (bit for bit).  Returns the largest
     ``worst[t, 0]``."""
     nt = bounds.shape[0] - 1
+    ptab = pair_table(kn_t, kt_t, zeta_t, mu_t, gamma_t, eps_t)
+    for t in nb.prange(nt):
+        pair_range(normal, tangential, cohesion, P, start, nbr, code, shifts, hist, ptab, sigma, rcoh, dt, update,
+                   bounds[t], bounds[t + 1], blocks[t], fbuf[t], tbuf[t], worst[t], uniform)
+    return worst[:, 0].max()
+
+
+@jit_inline
+def pair_table(kn_t, kt_t, zeta_t, mu_t, gamma_t, eps_t):
+    """The material-pair constants as rows of one table (``kn``, ``kt``, ``zeta``, ``mu``,
+    damping rate, ``eps``), column ``a * nm + b`` for materials ``a, b``."""
     nm = kn_t.shape[0]
     ptab = np.empty((6, nm * nm))
     ptab[0] = kn_t.ravel()
@@ -63,36 +74,54 @@ def pair_forces(normal, tangential, cohesion, P, start, nbr, code, shifts, hist,
     ptab[3] = mu_t.ravel()
     ptab[4] = gamma_t.ravel()
     ptab[5] = eps_t.ravel()
-    for t in nb.prange(nt):
-        _clear_blocks(fbuf[t], tbuf[t], blocks[t])
-        A2 = np.empty((A_ROWS, BATCH))
-        A = A2.ravel()
-        out = np.empty(OUT_ROWS * BATCH)
-        kk = np.empty(BATCH, np.int64)
-        ii = np.empty(BATCH, np.int64)
-        mp = np.empty(BATCH, np.int64)
-        if uniform >= 0 and P.shape[0] > 0:
-            _fill_constants(A2, ptab, uniform * nm + uniform, P[0, 7] * P[0, 7] / (P[0, 7] + P[0, 7]))
-        wsum = np.array([0.0, -1.0, -1.0])
-        i = bounds[t]
-        iend = bounds[t + 1]
-        ka = start[i]
-        kend = start[iend]
-        while ka < kend:
-            ib = i
-            while ib < iend and start[ib + 1] - ka <= BATCH:
-                ib += 1
-            kb = start[ib] if ib > i else ka + BATCH  # a row longer than a batch is split
-            n = _gather(cohesion, P, start, nbr, code, shifts, hist, rcoh, nm, uniform, i, ka, kb, A2, kk, ii, mp)
-            _contacts(normal, tangential, cohesion, n, A, mp, ptab.ravel(), uniform, sigma, rcoh, dt, update, out)
-            _scatter(P, nbr, hist, n, kk, ii, out, fbuf[t], tbuf[t], wsum)
-            ka = kb
-            while i < iend and start[i + 1] <= ka:
-                i += 1
-        worst[t, 0] = wsum[0]
-        worst[t, 1] = wsum[1]
-        worst[t, 2] = wsum[2]
-    return worst[:, 0].max()
+    return ptab
+
+
+@jit_inline
+def batch_arrays(P, ptab, uniform):
+    """One thread's batch rows: inputs ``A`` (with the constants filled in for a uniform
+    bed), outputs, list entries, rows and material pairs."""
+    A = np.empty((A_ROWS, BATCH))
+    nm = kn_rows(ptab)
+    if uniform >= 0 and P.shape[0] > 0:
+        _fill_constants(A, ptab, uniform * nm + uniform, P[0, 7] * P[0, 7] / (P[0, 7] + P[0, 7]))
+    return (A, np.empty(OUT_ROWS * BATCH), np.empty(BATCH, np.int64), np.empty(BATCH, np.int64),
+            np.empty(BATCH, np.int64))
+
+
+@jit
+def pair_range(normal, tangential, cohesion, P, start, nbr, code, shifts, hist, ptab, sigma, rcoh, dt, update,
+               lo, hi, blocks, fb, tb, worst, uniform):
+    """The pairs of rows ``lo:hi`` into one thread's buffers ``fb`` / ``tb`` (the blocks it
+    writes, ``blocks``, cleared first) and its ``worst``: see :func:`pair_forces`."""
+    _clear_blocks(fb, tb, blocks)
+    nm = kn_rows(ptab)
+    A2, out, kk, ii, mp = batch_arrays(P, ptab, uniform)
+    A = A2.ravel()
+    wsum = np.array([0.0, -1.0, -1.0])
+    i = lo
+    ka = start[i]
+    kend = start[hi]
+    while ka < kend:
+        ib = i
+        while ib < hi and start[ib + 1] - ka <= BATCH:
+            ib += 1
+        kb = start[ib] if ib > i else ka + BATCH  # a row longer than a batch is split
+        n = _gather(cohesion, P, start, nbr, code, shifts, hist, rcoh, nm, uniform, i, ka, kb, A2, kk, ii, mp)
+        _contacts(normal, tangential, cohesion, n, A, mp, ptab.ravel(), uniform, sigma, rcoh, dt, update, out)
+        _scatter(P, nbr, hist, n, kk, ii, out, fb, tb, wsum)
+        ka = kb
+        while i < hi and start[i + 1] <= ka:
+            i += 1
+    worst[0] = wsum[0]
+    worst[1] = wsum[1]
+    worst[2] = wsum[2]
+
+
+@jit_inline
+def kn_rows(ptab):
+    """The number of materials of a :func:`pair_table`."""
+    return int(round(math.sqrt(ptab.shape[1])))
 
 
 @jit_inline
@@ -131,56 +160,62 @@ def _gather(cohesion, P, start, nbr, code, shifts, hist, rcoh, nm, uniform, i, k
     n = 0
     row = i
     while row < P.shape[0] and start[row] < kb:
-        xi0 = P[row, 0]
-        xi1 = P[row, 1]
-        xi2 = P[row, 2]
-        radi = P[row, 3]
-        ci = int(P[row, 11])
-        vi0 = P[row, 4]  # the row's own values, loaded once (the stores below may alias P
-        vi1 = P[row, 5]  # for all the compiler knows, so it would reload them per entry)
-        vi2 = P[row, 6]
-        wi0 = radi * P[row, 8]
-        wi1 = radi * P[row, 9]
-        wi2 = radi * P[row, 10]
-        mi = P[row, 7]
-        for k in range(max(start[row], ka), min(start[row + 1], kb)):
-            j = nbr[k]
-            c = code[k]
-            delx = xi0 - P[j, 0] + shifts[c, 0]
-            dely = xi1 - P[j, 1] + shifts[c, 1]
-            delz = xi2 - P[j, 2] + shifts[c, 2]
-            rsq = delx * delx + dely * dely + delz * delz
-            radj = P[j, 3]
-            radsum = radi + radj
-            cj = int(P[j, 11])
-            A[0, n] = delx
-            A[1, n] = dely
-            A[2, n] = delz
-            A[3, n] = rsq
-            A[4, n] = radsum
-            A[5, n] = vi0 - P[j, 4]
-            A[6, n] = vi1 - P[j, 5]
-            A[7, n] = vi2 - P[j, 6]
-            A[8, n] = wi0 + radj * P[j, 8]
-            A[9, n] = wi1 + radj * P[j, 9]
-            A[10, n] = wi2 + radj * P[j, 10]
-            if uniform < 0:
-                A[11, n] = pair_meff(mi, P[j, 7], ci & 1, cj & 1)
-                mp[n] = (ci >> 1) * nm + (cj >> 1)
-            A[12, n] = hist[k, 0]
-            A[13, n] = hist[k, 1]
-            A[14, n] = hist[k, 2]
-            hist[k, 0] = 0.0
-            hist[k, 1] = 0.0
-            hist[k, 2] = 0.0
+        ri = row_values(P, row)  # loaded once per row (the stores below may alias P for all the
+        for k in range(max(start[row], ka), min(start[row + 1], kb)):  # compiler knows)
+            acting = gather_entry(A, n, P, shifts, ri, nbr[k], code[k], hist, k, rcsq, coh, nm, uniform, mp)
             kk[n] = k
             ii[n] = row
-            acting = rsq < radsum * radsum
-            if coh:
-                acting = acting or rsq < rcsq
             n += 1 if acting else 0
         row += 1
     return n
+
+
+@jit_inline
+def row_values(P, row):
+    """A row's own values for :func:`gather_entry`: position, radius, velocity, ``r w``,
+    mass, code."""
+    radi = P[row, 3]
+    return (P[row, 0], P[row, 1], P[row, 2], radi, P[row, 4], P[row, 5], P[row, 6], radi * P[row, 8],
+            radi * P[row, 9], radi * P[row, 10], P[row, 7], int(P[row, 11]))
+
+
+@jit_inline
+def gather_entry(A, n, P, shifts, ri, j, c, hist, e, rcsq, coh, nm, uniform, mp):
+    """Batch slot ``n`` for the pair of the row with values ``ri`` (:func:`row_values`) and
+    rank ``j`` across image ``c``, history ``hist[e]`` (cleared: the acting ones are stored
+    back); returns whether the pair acts (touching, or within the cohesion reach)."""
+    xi0, xi1, xi2, radi, vi0, vi1, vi2, wi0, wi1, wi2, mi, ci = ri
+    delx = xi0 - P[j, 0] + shifts[c, 0]
+    dely = xi1 - P[j, 1] + shifts[c, 1]
+    delz = xi2 - P[j, 2] + shifts[c, 2]
+    rsq = delx * delx + dely * dely + delz * delz
+    radj = P[j, 3]
+    radsum = radi + radj
+    cj = int(P[j, 11])
+    A[0, n] = delx
+    A[1, n] = dely
+    A[2, n] = delz
+    A[3, n] = rsq
+    A[4, n] = radsum
+    A[5, n] = vi0 - P[j, 4]
+    A[6, n] = vi1 - P[j, 5]
+    A[7, n] = vi2 - P[j, 6]
+    A[8, n] = wi0 + radj * P[j, 8]
+    A[9, n] = wi1 + radj * P[j, 9]
+    A[10, n] = wi2 + radj * P[j, 10]
+    if uniform < 0:
+        A[11, n] = pair_meff(mi, P[j, 7], ci & 1, cj & 1)
+        mp[n] = (ci >> 1) * nm + (cj >> 1)
+    A[12, n] = hist[e, 0]
+    A[13, n] = hist[e, 1]
+    A[14, n] = hist[e, 2]
+    hist[e, 0] = 0.0
+    hist[e, 1] = 0.0
+    hist[e, 2] = 0.0
+    acting = rsq < radsum * radsum
+    if coh:
+        acting = acting or rsq < rcsq
+    return acting
 
 
 @jit

@@ -84,6 +84,13 @@ def _buffer_sums(fbuf, tbuf, blocks, s):
 
 
 @jit_inline
+def _mirror_sums(mfb, mtb, fbuf, tbuf, t, s):
+    """``(0 + mfb[s]) + fbuf[t, s]`` per component (see :func:`close_range`)."""
+    return (0.0 + mfb[s, 0] + fbuf[t, s, 0], 0.0 + mfb[s, 1] + fbuf[t, s, 1], 0.0 + mfb[s, 2] + fbuf[t, s, 2],
+            0.0 + mtb[s, 0] + tbuf[t, s, 0], 0.0 + mtb[s, 1] + tbuf[t, s, 1], 0.0 + mtb[s, 2] + tbuf[t, s, 2])
+
+
+@jit_inline
 def _plane_distance(x0, x1, x2, wpoint, wnormal, q):
     """Signed distance of a centre from plane ``q`` (positive on the domain side)."""
     return ((x0 - wpoint[q, 0]) * wnormal[q, 0] + (x1 - wpoint[q, 1]) * wnormal[q, 1]
@@ -209,90 +216,107 @@ def close_step_ranked(normal, tangential, fbuf, tbuf, blocks, bounds, order, fex
     squared displacement since the build of thread ``t``'s spheres.  Returns the largest
     wall overlap / radius and the largest ``moved``.  One pass and one
     parallel region per step fewer; the arithmetic is unchanged."""
+    nt = bounds.shape[0] - 1
+    wmaxs = np.zeros(nt)
+    for t in nb.prange(nt):
+        wmaxs[t], moved[t] = close_range(
+            normal, tangential, fbuf, tbuf, blocks, t, fbuf[t], tbuf[t], False, bounds[t], bounds[t + 1], order,
+            fext, text, loads, P, P, wpoint, wnormal, wvel, wmat, hist, kn_t, kt_t, zeta_t, mu_t, defined, dt,
+            update, gravity, kick, f, tq, worst, drift, Pn, x_build)
+    return wmaxs.max(), moved.max()
+
+
+@jit
+def close_range(normal, tangential, fbuf, tbuf, blocks, t, mfb, mtb, mirror, lo, hi, order, fext, text, loads, P,
+                Pw, wpoint, wnormal, wvel, wmat, hist, kn_t, kt_t, zeta_t, mu_t, defined, dt, update, gravity,
+                kick, f, tq, worst, drift, Pn, x_build):
+    """The closing pass of ranks ``lo:hi`` (one thread's, :func:`close_step_ranked`); returns
+    their largest wall overlap / radius and squared displacement since the build.  The
+    pair forces are the sums over the per-thread buffers (``mirror`` false), or, with
+    ``mirror`` (:mod:`discrete.dem.fused`), ``(0 + mfb[s]) + fbuf[t, s]``: the contributions
+    of the lower threads' rows in ``mfb``, accumulated in the same order as those threads
+    would have, then the thread's own, which is the same sum bit for bit.  The new
+    positions and velocities go to ``Pw`` (``P`` itself when stepping in place)."""
     dtf = 0.5 * dt
     dtfrot = dtf / SPHERE_INERTIA
-    nt = bounds.shape[0] - 1
     nw = wpoint.shape[0]
     g0 = gravity[0]
     g1 = gravity[1]
     g2 = gravity[2]
-    wmaxs = np.zeros(nt)
-    for t in nb.prange(nt):
-        lo = bounds[t]
-        hi = bounds[t + 1]
-        for s in range(lo, hi if loads else lo):
-            i = order[s]
-            for a in range(3):
-                f[s, a] = fext[i, a]
-                tq[s, a] = text[i, a]
-        wmax = 0.0
-        dmax = 0.0
-        for s in range(lo, hi):
+    for s in range(lo, hi if loads else lo):
+        i = order[s]
+        for a in range(3):
+            f[s, a] = fext[i, a]
+            tq[s, a] = text[i, a]
+    wmax = 0.0
+    dmax = 0.0
+    for s in range(lo, hi):
+        if mirror:
+            f0, f1, f2, t0, t1, t2 = _mirror_sums(mfb, mtb, fbuf, tbuf, t, s)
+        else:
             f0, f1, f2, t0, t1, t2 = _buffer_sums(fbuf, tbuf, blocks, s)
-            if loads:
-                f0 += f[s, 0]
-                f1 += f[s, 1]
-                f2 += f[s, 2]
-                t0 += tq[s, 0]
-                t1 += tq[s, 1]
-                t2 += tq[s, 2]
-            code = int(P[s, 11])
-            ws = 0.0
-            if code & 1 == 0:
-                radi = P[s, 3]
-                m = P[s, 7]
-                if nw:
-                    f0, f1, f2, t0, t1, t2, ws = _plane_contacts(
-                        normal, tangential, (f0, f1, f2, t0, t1, t2), P[s, 0], P[s, 1], P[s, 2],
-                        P[s, 4], P[s, 5], P[s, 6], P[s, 8], P[s, 9], P[s, 10], radi, m, code >> 1,
-                        hist, s, wpoint, wnormal, wvel, wmat, kn_t, kt_t, zeta_t, mu_t, defined,
-                        dt, update)
-                    wmax = max(wmax, ws)
-                f0 += m * g0
-                f1 += m * g1
-                f2 += m * g2
-                if kick or drift:  # ranked_kick_drift written out (see the docstring)
-                    dtfm = dtf / m
-                    dtir = dtfrot / (radi * radi * m)
-                    vw = (P[s, 4], P[s, 5], P[s, 6], P[s, 8], P[s, 9], P[s, 10])
-                    if kick:
-                        vw = _half_kick(vw, f0, f1, f2, t0, t1, t2, dtfm, dtir)
-                    if drift:
-                        Pn[s, 0] = P[s, 0]
-                        Pn[s, 1] = P[s, 1]
-                        Pn[s, 2] = P[s, 2]
-                        Pn[s, 3] = radi
-                        Pn[s, 7] = m
-                        for a in range(3):
-                            Pn[s, 4 + a] = vw[a]
-                            Pn[s, 8 + a] = vw[3 + a]
-                        vw = _half_kick(vw, f0, f1, f2, t0, t1, t2, dtfm, dtir)
-                        x0 = P[s, 0] + dt * vw[0]
-                        x1 = P[s, 1] + dt * vw[1]
-                        x2 = P[s, 2] + dt * vw[2]
-                        P[s, 0] = x0
-                        P[s, 1] = x1
-                        P[s, 2] = x2
-                        d0 = x0 - x_build[s, 0]
-                        d1 = x1 - x_build[s, 1]
-                        d2 = x2 - x_build[s, 2]
-                        dmax = max(dmax, d0 * d0 + d1 * d1 + d2 * d2)
+        if loads:
+            f0 += f[s, 0]
+            f1 += f[s, 1]
+            f2 += f[s, 2]
+            t0 += tq[s, 0]
+            t1 += tq[s, 1]
+            t2 += tq[s, 2]
+        code = int(P[s, 11])
+        ws = 0.0
+        if code & 1 == 0:
+            radi = P[s, 3]
+            m = P[s, 7]
+            if nw:
+                f0, f1, f2, t0, t1, t2, ws = _plane_contacts(
+                    normal, tangential, (f0, f1, f2, t0, t1, t2), P[s, 0], P[s, 1], P[s, 2],
+                    P[s, 4], P[s, 5], P[s, 6], P[s, 8], P[s, 9], P[s, 10], radi, m, code >> 1,
+                    hist, s, wpoint, wnormal, wvel, wmat, kn_t, kt_t, zeta_t, mu_t, defined,
+                    dt, update)
+                wmax = max(wmax, ws)
+            f0 += m * g0
+            f1 += m * g1
+            f2 += m * g2
+            if kick or drift:  # ranked_kick_drift written out (see the docstring)
+                dtfm = dtf / m
+                dtir = dtfrot / (radi * radi * m)
+                vw = (P[s, 4], P[s, 5], P[s, 6], P[s, 8], P[s, 9], P[s, 10])
+                if kick:
+                    vw = _half_kick(vw, f0, f1, f2, t0, t1, t2, dtfm, dtir)
+                if drift:
+                    Pn[s, 0] = P[s, 0]
+                    Pn[s, 1] = P[s, 1]
+                    Pn[s, 2] = P[s, 2]
+                    Pn[s, 3] = radi
+                    Pn[s, 7] = m
                     for a in range(3):
-                        P[s, 4 + a] = vw[a]
-                        P[s, 8 + a] = vw[3 + a]
-            elif drift:
-                for a in range(11):
-                    Pn[s, a] = P[s, a]
-            worst[s] = ws
-            f[s, 0] = f0
-            f[s, 1] = f1
-            f[s, 2] = f2
-            tq[s, 0] = t0
-            tq[s, 1] = t1
-            tq[s, 2] = t2
-        wmaxs[t] = wmax
-        moved[t] = dmax
-    return wmaxs.max(), moved.max()
+                        Pn[s, 4 + a] = vw[a]
+                        Pn[s, 8 + a] = vw[3 + a]
+                    vw = _half_kick(vw, f0, f1, f2, t0, t1, t2, dtfm, dtir)
+                    x0 = P[s, 0] + dt * vw[0]
+                    x1 = P[s, 1] + dt * vw[1]
+                    x2 = P[s, 2] + dt * vw[2]
+                    Pw[s, 0] = x0
+                    Pw[s, 1] = x1
+                    Pw[s, 2] = x2
+                    d0 = x0 - x_build[s, 0]
+                    d1 = x1 - x_build[s, 1]
+                    d2 = x2 - x_build[s, 2]
+                    dmax = max(dmax, d0 * d0 + d1 * d1 + d2 * d2)
+                for a in range(3):
+                    Pw[s, 4 + a] = vw[a]
+                    Pw[s, 8 + a] = vw[3 + a]
+        elif drift:
+            for a in range(11):
+                Pn[s, a] = P[s, a]
+        worst[s] = ws
+        f[s, 0] = f0
+        f[s, 1] = f1
+        f[s, 2] = f2
+        tq[s, 0] = t0
+        tq[s, 1] = t1
+        tq[s, 2] = t2
+    return wmax, dmax
 
 
 @jit

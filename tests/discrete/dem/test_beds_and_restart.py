@@ -2,6 +2,7 @@
 bit-identically; snapshots carry the state; a new contact law is one registered piece."""
 import numpy as np
 import pytest
+from scipy.spatial import cKDTree
 
 from discrete.dem import NORMAL_LAWS, DEMModel, NormalLaw, Particles, register_normal
 from discrete.dem.beds import (bed_surface, coordination_number, load_bed, packing_fraction_profile,
@@ -166,3 +167,15 @@ def test_a_falling_grain_is_not_a_rattler():
     state["x"] = x
     model.set_state(state)
     assert settled_energy(model, exclude_rattlers=True) == np.inf
+
+
+def test_rained_polydisperse_grains_do_not_overlap():
+    """Each grain's jitter is sized by its own radius (it was once sized by the radius of the
+    grain first drawn for the site, which let big grains overlap their neighbours by up to
+    28 % of the smaller radius on this set)."""
+    d = 0.005
+    r = np.random.default_rng(2).uniform(0.35, 0.5, 2000) * d
+    x = rain_positions(r, (0, 0, 0), (8 * d, 8 * d, 2.0), d, rng=np.random.default_rng(3))
+    i, j = np.array(sorted(cKDTree(x).query_pairs(2 * r.max()))).T
+    gap = np.linalg.norm(x[i] - x[j], axis=1) - r[i] - r[j]
+    assert gap.min() > 0

@@ -1,0 +1,133 @@
+"""Mirror pairs: each thread computes the list pairs that reach into its rank range from a
+lower thread's rows itself, so that no thread reads another's force buffer.
+
+The half list keeps a pair in the row of its lower rank, so the pairs that cross from one
+thread's ranks into the next ("cross entries": on the 2884-grain bed at two threads, 477 of
+them, from the slab boundaries) are evaluated by the lower thread, which in the two-pass
+step (:func:`discrete.dem.pairs.pair_forces`, then
+:func:`discrete.dem.walls.close_step_ranked`) writes their reaction into its own buffer and the
+higher thread sums it in the closing pass.  That hand-over needs the whole pair pass finished
+before any closing pass starts: two parallel regions per step.  Here the higher thread
+evaluates each cross entry once more, from the same inputs with the same arithmetic (so the
+same result bit for bit), keeps its own copy of the entry's tangential history
+(``hm``, identical to the owner's ``hist`` as both make the same updates) and accumulates the
+reaction in its mirror buffer in list order, the order in which the owner would have
+written it.  :mod:`discrete.dem.fused` then runs a whole step in one region.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ._jit import jit, jit_inline
+from .pairs import BATCH, _contacts, batch_arrays, gather_entry, kn_rows, row_values
+from .pieces import cohesion_active
+
+
+@jit
+def mirror_lists(start, nbr, bounds):
+    """The cross entries each thread mirrors: ``(mstart, mk, mrow)``, thread ``t``'s being
+    ``mk[mstart[t]:mstart[t+1]]`` (list entries in ascending order, whose partner lies in
+    ``t``'s ranks and whose row lies in another thread's) with their rows ``mrow``."""
+    nt = bounds.shape[0] - 1
+    n = start.shape[0] - 1
+    owner = np.empty(n, np.int64)
+    for t in range(nt):
+        owner[bounds[t]:bounds[t + 1]] = t
+    mstart = np.zeros(nt + 1, np.int64)
+    for i in range(n):
+        for k in range(start[i], start[i + 1]):
+            u = owner[nbr[k]]
+            if u != owner[i]:
+                mstart[u + 1] += 1
+    for t in range(nt):
+        mstart[t + 1] += mstart[t]
+    mk = np.empty(mstart[nt], np.int64)
+    mrow = np.empty(mstart[nt], np.int64)
+    fill = mstart[:nt].copy()
+    for i in range(n):
+        for k in range(start[i], start[i + 1]):
+            u = owner[nbr[k]]
+            if u != owner[i]:
+                mk[fill[u]] = k
+                mrow[fill[u]] = i
+                fill[u] += 1
+    return mstart, mk, mrow
+
+
+def balanced_bounds(start, nbr, nchunks: int, sphere_weight: float = 1.0, sweeps: int = 3) -> np.ndarray:
+    """Contiguous rank ranges with about equal work when the cross entries are mirrored:
+    each rank weighs its own list entries, the cross entries it receives (evaluated again by
+    its thread) and ``sphere_weight`` entries for its closing pass.  The received count
+    depends on the split, so the split is refined ``sweeps`` times."""
+    n = start.shape[0] - 1
+    own = np.diff(start).astype(float) + sphere_weight
+    bounds = np.linspace(0, n, nchunks + 1).round().astype(np.int64)
+    for _ in range(sweeps):
+        mstart, mk, mrow = mirror_lists(start, nbr, bounds)
+        w = own + np.bincount(nbr[mk], minlength=n)
+        c = np.concatenate([[0.0], np.cumsum(w)])
+        inner = np.searchsorted(c, np.arange(1, nchunks) * c[-1] / nchunks, side="left")
+        new = np.concatenate([[0], np.clip(inner, 0, n), [n]]).astype(np.int64)
+        if np.array_equal(new, bounds):
+            break
+        bounds = new
+    return bounds
+
+
+@jit
+def mirror_range(normal, tangential, cohesion, P, nbr, code, shifts, hm, ptab, sigma, rcoh, dt, update, a, b,
+                 mk, mrow, mfb, mtb, uniform):
+    """Cross entries ``a:b`` (one thread's, :func:`mirror_lists`) into that thread's mirror
+    buffers ``mfb`` / ``mtb``: their rows (the thread's partners) are cleared and receive the
+    reactions in list order; ``hm`` holds the entries' histories."""
+    for m in range(a, b):
+        j = nbr[mk[m]]
+        for c in range(3):
+            mfb[j, c] = 0.0
+            mtb[j, c] = 0.0
+    nm = kn_rows(ptab)
+    A2, out, kk, ii, mp = batch_arrays(P, ptab, uniform)
+    A = A2.ravel()
+    rcsq = rcoh * rcoh
+    coh = cohesion_active(cohesion)
+    m = a
+    while m < b:
+        e = min(b, m + BATCH)
+        n = 0
+        for q in range(m, e):
+            k = mk[q]
+            acting = gather_entry(A2, n, P, shifts, row_values(P, mrow[q]), nbr[k], code[k], hm, q, rcsq, coh,
+                                  nm, uniform, mp)
+            kk[n] = q
+            n += 1 if acting else 0
+        _contacts(normal, tangential, cohesion, n, A, mp, ptab.ravel(), uniform, sigma, rcoh, dt, update, out)
+        _scatter_mirror(P, nbr, mk, hm, n, kk, out, mfb, mtb)
+        m = e
+
+
+@jit_inline
+def _scatter_mirror(P, nbr, mk, hm, n, kk, out, fb, tb):
+    """The partner side of a batch of cross entries, as
+    :func:`discrete.dem.pairs._scatter` writes it (same order, same operations)."""
+    for m in range(n):
+        q = kk[m]
+        j = nbr[mk[q]]
+        radj = P[j, 3]
+        hm[q, 0] = out[7 * BATCH + m]
+        hm[q, 1] = out[8 * BATCH + m]
+        hm[q, 2] = out[9 * BATCH + m]
+        tb[j, 0] -= radj * out[3 * BATCH + m]
+        tb[j, 1] -= radj * out[4 * BATCH + m]
+        tb[j, 2] -= radj * out[5 * BATCH + m]
+        fb[j, 0] -= out[m]
+        fb[j, 1] -= out[BATCH + m]
+        fb[j, 2] -= out[2 * BATCH + m]
+
+
+@jit
+def copy_histories(hist, mk, hm):
+    """``hm[q] = hist[mk[q]]``: the mirrors' histories from the owners' (at the start of a
+    run of fused steps)."""
+    for q in range(mk.shape[0]):
+        for c in range(3):
+            hm[q, c] = hist[mk[q], c]

@@ -1,0 +1,119 @@
+"""The fused threaded step (discrete/dem/fused.py, mirror.py): each thread evaluates the
+cross entries that reach into its ranks again, so a step runs in one parallel region.  The
+mirror lists must hold every cross entry once, with the thread that owns its partner; the
+split must balance the work it adds; and the run must be the two-pass threaded step's, bit
+for bit, on a bed that takes every branch (two materials, unequal masses, cohesion, external
+loads, walls)."""
+import numba
+import numpy as np
+import pytest
+
+from discrete.dem import DEMModel, DEMParameters, Particles, PlaneWall
+from discrete.dem.advance import advance as two_pass
+from discrete.dem.beds import rain_positions
+from discrete.dem.materials import ContactPair, Interactions, Material
+from discrete.dem.mirror import balanced_bounds, mirror_lists
+from discrete.dem.neighbours import chunk_bounds
+
+from test_ranked_state import D, _model
+
+
+def _lists(m, nt):
+    bounds = chunk_bounds(m.start, nt)
+    return bounds, mirror_lists(m.start, m.nbr, bounds)
+
+
+@pytest.mark.parametrize("nt", [2, 3, 5])
+def test_every_cross_entry_is_mirrored_once_by_its_partners_thread(nt):
+    m = _model(1100)
+    bounds, (mstart, mk, mrow) = _lists(m, nt)
+    owner = np.searchsorted(bounds, np.arange(len(m.start) - 1), side="right") - 1
+    rows = np.repeat(np.arange(len(m.start) - 1), np.diff(m.start))
+    cross = np.flatnonzero(owner[rows] != owner[m.nbr])
+    assert len(cross) > 0
+    assert np.array_equal(np.sort(mk), cross)             # each cross entry once
+    for t in range(nt):
+        part = mk[mstart[t]:mstart[t + 1]]
+        assert np.all(np.diff(part) > 0)                   # list order: the owner's scatter order
+        assert np.all(owner[m.nbr[part]] == t)             # the partner is thread t's
+        assert np.all(owner[mrow[mstart[t]:mstart[t + 1]]] < t)
+        assert np.array_equal(rows[part], mrow[mstart[t]:mstart[t + 1]])
+
+
+@pytest.mark.parametrize("nt", [2, 4])
+def test_the_split_balances_own_mirrored_and_closing_work(nt):
+    m = _model(1100)
+    w = 1.5
+    b = balanced_bounds(m.start, m.nbr, nt, sphere_weight=w)
+    assert b[0] == 0 and b[-1] == len(m.start) - 1 and np.all(np.diff(b) > 0)
+    mstart, mk, _ = mirror_lists(m.start, m.nbr, b)
+    work = np.array([m.start[b[t + 1]] - m.start[b[t]] + (mstart[t + 1] - mstart[t]) + w * (b[t + 1] - b[t])
+                     for t in range(nt)])
+    heaviest_rank = (np.diff(m.start) + w).max() + np.bincount(m.nbr).max()
+    assert work.max() - work.min() <= 2 * heaviest_rank
+    # the pair-count split alone leaves the thread above a boundary with the mirrored work extra
+    cb = chunk_bounds(m.start, nt)
+    cs, _, _ = mirror_lists(m.start, m.nbr, cb)
+    naive = np.array([m.start[cb[t + 1]] - m.start[cb[t]] + (cs[t + 1] - cs[t]) + w * (cb[t + 1] - cb[t])
+                      for t in range(nt)])
+    assert work.max() - work.min() < naive.max() - naive.min()
+
+
+def _mixed_bed(n=1200, seed=3):
+    """Two grain materials of different density and size, Lennard-Jones cohesion between
+    the first kind, a frictional floor, a sideways load on every tenth grain, random start
+    velocities."""
+    rng = np.random.default_rng(seed)
+    r = rng.uniform(0.35, 0.5, n) * D
+    lx = ly = 8 * D
+    pos = rain_positions(r, (0, 0, 0), (lx, ly, 1.0), D, rng=rng, gap=0.1)
+    kind = rng.random(n) < 0.5
+    v = rng.uniform(-0.4, 0.4, (n, 3))   # stirred: contacts open and close, the list is rebuilt
+    p = Particles()
+    p.add_spheres(pos[kind], r[kind], "sand", density=2500.0, velocities=v[kind])
+    p.add_spheres(pos[~kind], r[~kind], "glass", density=2900.0, velocities=v[~kind])
+    mats = (Material(name="sand", density=2500.0), Material(name="glass", density=2900.0),
+            Material(name="floor", density=2500.0))
+    pairs = {("sand", "sand"): ContactPair(kn=2e3, restitution=0.5, friction=0.5, cohesion_energy=2e-9),
+             ("sand", "glass"): ContactPair(kn=3e3, restitution=0.6, friction=0.4),
+             ("glass", "glass"): ContactPair(kn=4e3, restitution=0.7, friction=0.3),
+             ("sand", "floor"): ContactPair(kn=2e3, restitution=0.5, friction=0.5),
+             ("glass", "floor"): ContactPair(kn=2e3, restitution=0.5, friction=0.5)}
+    inter = Interactions(materials=mats, pairs=pairs, cohesion_law="lennard_jones", cohesion_d_mean=D)
+    par = DEMParameters(dt=2e-6, box_lo=(0, 0, -D), box_hi=(lx, ly, pos[:, 2].max() + D),
+                        periodic=(True, True, False), skin=0.2 * D, gravity=(0.3, 0.0, -9.81))
+    m = DEMModel(p, inter, par, walls=(PlaneWall(point=(0, 0, 0), normal=(0, 0, 1), material="floor"),))
+    load = np.zeros((n, 3))
+    load[::10, 0] = 1e-4
+    m.external_force = load
+    return m
+
+
+def _two_pass(m, n, lim):
+    """DEMModel._advance_compiled with the two-pass threaded kernels."""
+    return two_pass[m._par](
+        m._normal_arg, m._tangential_arg, m._cohesion_arg, m.P, m.start, m.nbr, m.code, m.shifts, m.hist,
+        m.kn_t, m.kt_t, m.zeta_t, m.mu_t, m.eps_t, m.sigma, m.rcoh, m.dt, m.bounds, m.blocks, m.fbuf, m.tbuf,
+        m.worst, m.gamma_t, m._uniform_material, m.order, m._external_force, m._external_torque,
+        int(m._loads_used), m.wpoint, m.wnormal, m.wvel, m.wmat, m.whr, m.defined, m.gravity, m.fr, m.tqr,
+        m.wwr, m.Pn, m.xbr, m._moved, m._ahead_moved, n, (0.5 * m.params.skin) ** 2, lim, m.time)
+
+
+@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs two numba threads")
+def test_fused_steps_are_the_two_pass_threaded_steps_bit_for_bit(monkeypatch):
+    saved = numba.get_num_threads()
+    numba.set_num_threads(2)
+    try:
+        a, b = _mixed_bed(), _mixed_bed()
+        assert a._uniform_material < 0 and a.eps_t.max() > 0 and a._loads_used
+        monkeypatch.setattr(b, "_advance_compiled", lambda n, lim: _two_pass(b, n, lim), raising=False)
+        for m in (a, b):
+            while m.iteration < 1200:
+                m.advance(60)
+        assert a._par and len(a._mk) > 50                   # threaded, with cross entries
+        assert a.rebuilds > 1 and a.rebuilds == b.rebuilds
+        assert np.abs(a.f).max() > 0 and np.abs(a.hist).max() > 0
+        for name in ("x", "v", "w", "f", "tq", "wall_hist", "hist"):
+            assert np.array_equal(getattr(a, name), getattr(b, name)), name
+    finally:
+        numba.set_num_threads(saved)
