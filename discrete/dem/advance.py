@@ -17,7 +17,7 @@ import types
 from ._jit import jit
 from .fused import fused_step
 from .mirror import copy_histories
-from .pairs import pair_forces, pair_table
+from .pairs import batch_arrays, pair_forces, pair_table
 from .walls import close_step_ranked
 
 _pair_serial, _pair_threaded = pair_forces.serial, pair_forces.threaded
@@ -58,6 +58,7 @@ def _advance_fused(normal, tangential, cohesion, P, Pw, start, nbr, code, shifts
     copy_histories(hist, mk, hm)
     Pw[:, :] = P
     ptab = pair_table(kn_t, kt_t, zeta_t, mu_t, gamma_t, eps_t)
+    A, out, kk, ii, mp = batch_arrays(P, ptab, uniform, bounds.shape[0] - 1)
     Pr = P
     k = 0
     pm = 0.0
@@ -66,7 +67,7 @@ def _advance_fused(normal, tangential, cohesion, P, Pw, start, nbr, code, shifts
         pm, wm, moved = _step(normal, tangential, cohesion, Pr, Pw, start, nbr, code, shifts, hist, hm, mstart, mk,
                               mrow, ptab, sigma, rcoh, dt, bounds, blocks, fbuf, tbuf, mfb, mtb, worst, uniform,
                               order, fext, text, loads, wpoint, wnormal, wvel, wmat, whr, kn_t, kt_t, zeta_t,
-                              mu_t, defined, gravity, fr, tqr, wwr, Pn, xbr, moved_t, wmaxs)
+                              mu_t, defined, gravity, fr, tqr, wwr, Pn, xbr, moved_t, wmaxs, A, out, kk, ii, mp)
         k += 1
         Pr, Pw = Pw, Pr
         if pm > overlap_limit or wm > overlap_limit:

@@ -28,19 +28,20 @@ from .walls import close_range
 def fused_step(normal, tangential, cohesion, P, Pw, start, nbr, code, shifts, hist, hm, mstart, mk, mrow, ptab,
                sigma, rcoh, dt, bounds, blocks, fbuf, tbuf, mfb, mtb, worst, uniform, order, fext, text, loads,
                wpoint, wnormal, wvel, wmat, whr, kn_t, kt_t, zeta_t, mu_t, defined, gravity, fr, tqr, wwr, Pn,
-               xbr, moved, wmaxs):
+               xbr, moved, wmaxs, A, out, kk, ii, mp):
     """One step from the state ``P`` (after a closing pass that made the first half of this
     step) to ``Pw``: per thread, its pairs, its mirrored cross entries, then the closing pass
     of its spheres with the next step's first half.  Returns ``(pair_max, wall_max, moved)``
-    as the two passes do."""
+    as the two passes do.  ``A, out, kk, ii, mp``: every thread's batch rows
+    (:func:`discrete.dem.pairs.batch_arrays`)."""
     nt = bounds.shape[0] - 1
     for t in nb.prange(nt):
         lo = bounds[t]
         hi = bounds[t + 1]
         pair_range(normal, tangential, cohesion, P, start, nbr, code, shifts, hist, ptab, sigma, rcoh, dt, 1,
-                   lo, hi, blocks[t], fbuf[t], tbuf[t], worst[t], uniform)
+                   lo, hi, blocks[t], fbuf[t], tbuf[t], worst[t], uniform, A[t], out[t], kk[t], ii[t], mp[t])
         mirror_range(normal, tangential, cohesion, P, nbr, code, shifts, hm, ptab, sigma, rcoh, dt, 1,
-                     mstart[t], mstart[t + 1], mk, mrow, mfb[t], mtb[t], uniform)
+                     mstart[t], mstart[t + 1], mk, mrow, mfb[t], mtb[t], uniform, A[t], out[t], kk[t], mp[t])
         wmaxs[t], moved[t] = close_range(
             normal, tangential, fbuf, tbuf, blocks, t, mfb[t], mtb[t], True, lo, hi, order, fext, text, loads, P,
             Pw, wpoint, wnormal, wvel, wmat, whr, kn_t, kt_t, zeta_t, mu_t, defined, dt, 1, gravity, 1, fr, tqr,

@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from ._jit import jit, jit_inline
-from .pairs import BATCH, _contacts, batch_arrays, gather_entry, kn_rows, row_values
+from .pairs import BATCH, _contacts, gather_entry, kn_rows, row_values
 from .pieces import cohesion_active
 
 
@@ -57,8 +57,10 @@ def mirror_lists(start, nbr, bounds):
 def balanced_bounds(start, nbr, nchunks: int, sphere_weight: float = 1.0, sweeps: int = 3) -> np.ndarray:
     """Contiguous rank ranges with about equal work when the cross entries are mirrored:
     each rank weighs its own list entries, the cross entries it receives (evaluated again by
-    its thread) and ``sphere_weight`` entries for its closing pass.  The received count
-    depends on the split, so the split is refined ``sweeps`` times."""
+    its thread) and ``sphere_weight`` entries for its closing pass (on the 2884-grain bed
+    the pair pass took 17 ns per list entry and the closing pass 15 ns per sphere on one
+    thread, fourteenth session: about one entry each).  The received count depends on the
+    split, so the split is refined ``sweeps`` times."""
     n = start.shape[0] - 1
     own = np.diff(start).astype(float) + sphere_weight
     bounds = np.linspace(0, n, nchunks + 1).round().astype(np.int64)
@@ -76,17 +78,17 @@ def balanced_bounds(start, nbr, nchunks: int, sphere_weight: float = 1.0, sweeps
 
 @jit
 def mirror_range(normal, tangential, cohesion, P, nbr, code, shifts, hm, ptab, sigma, rcoh, dt, update, a, b,
-                 mk, mrow, mfb, mtb, uniform):
+                 mk, mrow, mfb, mtb, uniform, A2, out, kk, mp):
     """Cross entries ``a:b`` (one thread's, :func:`mirror_lists`) into that thread's mirror
     buffers ``mfb`` / ``mtb``: their rows (the thread's partners) are cleared and receive the
-    reactions in list order; ``hm`` holds the entries' histories."""
+    reactions in list order; ``hm`` holds the entries' histories; ``A2, out, kk, mp``: the
+    thread's batch rows (:func:`discrete.dem.pairs.batch_arrays`)."""
     for m in range(a, b):
         j = nbr[mk[m]]
         for c in range(3):
             mfb[j, c] = 0.0
             mtb[j, c] = 0.0
     nm = kn_rows(ptab)
-    A2, out, kk, ii, mp = batch_arrays(P, ptab, uniform)
     A = A2.ravel()
     rcsq = rcoh * rcoh
     coh = cohesion_active(cohesion)

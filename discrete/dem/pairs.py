@@ -56,9 +56,11 @@ def pair_forces(normal, tangential, cohesion, P, start, nbr, code, shifts, hist,
     ``worst[t, 0]``."""
     nt = bounds.shape[0] - 1
     ptab = pair_table(kn_t, kt_t, zeta_t, mu_t, gamma_t, eps_t)
+    A, out, kk, ii, mp = batch_arrays(P, ptab, uniform, nt)
     for t in nb.prange(nt):
         pair_range(normal, tangential, cohesion, P, start, nbr, code, shifts, hist, ptab, sigma, rcoh, dt, update,
-                   bounds[t], bounds[t + 1], blocks[t], fbuf[t], tbuf[t], worst[t], uniform)
+                   bounds[t], bounds[t + 1], blocks[t], fbuf[t], tbuf[t], worst[t], uniform, A[t], out[t], kk[t],
+                   ii[t], mp[t])
     return worst[:, 0].max()
 
 
@@ -78,25 +80,27 @@ def pair_table(kn_t, kt_t, zeta_t, mu_t, gamma_t, eps_t):
 
 
 @jit_inline
-def batch_arrays(P, ptab, uniform):
-    """One thread's batch rows: inputs ``A`` (with the constants filled in for a uniform
-    bed), outputs, list entries, rows and material pairs."""
-    A = np.empty((A_ROWS, BATCH))
+def batch_arrays(P, ptab, uniform, nt):
+    """Every thread's batch rows, allocated once per call (not per step): inputs ``A``
+    (with the constants filled in for a uniform bed: :func:`_contacts` only reads those
+    rows then), outputs, list entries, rows and material pairs; index with the thread."""
+    A = np.empty((nt, A_ROWS, BATCH))
     nm = kn_rows(ptab)
     if uniform >= 0 and P.shape[0] > 0:
-        _fill_constants(A, ptab, uniform * nm + uniform, P[0, 7] * P[0, 7] / (P[0, 7] + P[0, 7]))
-    return (A, np.empty(OUT_ROWS * BATCH), np.empty(BATCH, np.int64), np.empty(BATCH, np.int64),
-            np.empty(BATCH, np.int64))
+        for t in range(nt):
+            _fill_constants(A[t], ptab, uniform * nm + uniform, P[0, 7] * P[0, 7] / (P[0, 7] + P[0, 7]))
+    return (A, np.empty((nt, OUT_ROWS * BATCH)), np.empty((nt, BATCH), np.int64), np.empty((nt, BATCH), np.int64),
+            np.empty((nt, BATCH), np.int64))
 
 
 @jit
 def pair_range(normal, tangential, cohesion, P, start, nbr, code, shifts, hist, ptab, sigma, rcoh, dt, update,
-               lo, hi, blocks, fb, tb, worst, uniform):
+               lo, hi, blocks, fb, tb, worst, uniform, A2, out, kk, ii, mp):
     """The pairs of rows ``lo:hi`` into one thread's buffers ``fb`` / ``tb`` (the blocks it
-    writes, ``blocks``, cleared first) and its ``worst``: see :func:`pair_forces`."""
+    writes, ``blocks``, cleared first) and its ``worst``, with the thread's batch rows
+    ``A2, out, kk, ii, mp`` (:func:`batch_arrays`): see :func:`pair_forces`."""
     _clear_blocks(fb, tb, blocks)
     nm = kn_rows(ptab)
-    A2, out, kk, ii, mp = batch_arrays(P, ptab, uniform)
     A = A2.ravel()
     wsum = np.array([0.0, -1.0, -1.0])
     i = lo
