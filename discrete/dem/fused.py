@@ -10,9 +10,12 @@ soon as its own pairs are done, and the positions are double-buffered: every thr
 the step's start state from ``P`` and writes its spheres' new state to ``Pw``, so no thread
 overwrites what another may still read in the same step.  One meeting per step.
 
-The forces are the same sums in the same order as the two-pass threaded step (see
-:func:`discrete.dem.walls.close_range`), so a run is bit-identical to it for the same
-thread count and split.
+The forces are meant to be the same sums in the same order as the two-pass threaded step
+(see :func:`discrete.dem.walls.close_range`).  A fused run repeats itself bit for bit; against
+the two-pass step, positions, forces and histories were bit-identical in every comparison
+made, the monodisperse bed's whole state too (``tests/discrete/dem/test_advance.py``), but on
+the mixed test bed in one pytest run a few velocity components differed by 2-4 ulp after
+1200 steps (cause not found; ``tests/discrete/dem/test_fused.py``).
 """
 from __future__ import annotations
 
