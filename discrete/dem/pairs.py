@@ -164,11 +164,53 @@ def _gather(cohesion, P, start, nbr, code, shifts, hist, rcoh, nm, uniform, i, k
     n = 0
     row = i
     while row < P.shape[0] and start[row] < kb:
-        ri = row_values(P, row)  # loaded once per row (the stores below may alias P for all the
-        for k in range(max(start[row], ka), min(start[row + 1], kb)):  # compiler knows)
-            acting = gather_entry(A, n, P, shifts, ri, nbr[k], code[k], hist, k, rcsq, coh, nm, uniform, mp)
+        xi0 = P[row, 0]
+        xi1 = P[row, 1]
+        xi2 = P[row, 2]
+        radi = P[row, 3]
+        ci = int(P[row, 11])
+        vi0 = P[row, 4]  # the row's own values, loaded once (the stores below may alias P
+        vi1 = P[row, 5]  # for all the compiler knows, so it would reload them per entry)
+        vi2 = P[row, 6]
+        wi0 = radi * P[row, 8]
+        wi1 = radi * P[row, 9]
+        wi2 = radi * P[row, 10]
+        mi = P[row, 7]
+        for k in range(max(start[row], ka), min(start[row + 1], kb)):
+            j = nbr[k]
+            c = code[k]
+            delx = xi0 - P[j, 0] + shifts[c, 0]
+            dely = xi1 - P[j, 1] + shifts[c, 1]
+            delz = xi2 - P[j, 2] + shifts[c, 2]
+            rsq = delx * delx + dely * dely + delz * delz
+            radj = P[j, 3]
+            radsum = radi + radj
+            cj = int(P[j, 11])
+            A[0, n] = delx
+            A[1, n] = dely
+            A[2, n] = delz
+            A[3, n] = rsq
+            A[4, n] = radsum
+            A[5, n] = vi0 - P[j, 4]
+            A[6, n] = vi1 - P[j, 5]
+            A[7, n] = vi2 - P[j, 6]
+            A[8, n] = wi0 + radj * P[j, 8]
+            A[9, n] = wi1 + radj * P[j, 9]
+            A[10, n] = wi2 + radj * P[j, 10]
+            if uniform < 0:
+                A[11, n] = pair_meff(mi, P[j, 7], ci & 1, cj & 1)
+                mp[n] = (ci >> 1) * nm + (cj >> 1)
+            A[12, n] = hist[k, 0]
+            A[13, n] = hist[k, 1]
+            A[14, n] = hist[k, 2]
+            hist[k, 0] = 0.0
+            hist[k, 1] = 0.0
+            hist[k, 2] = 0.0
             kk[n] = k
             ii[n] = row
+            acting = rsq < radsum * radsum
+            if coh:
+                acting = acting or rsq < rcsq
             n += 1 if acting else 0
         row += 1
     return n
@@ -187,7 +229,11 @@ def row_values(P, row):
 def gather_entry(A, n, P, shifts, ri, j, c, hist, e, rcsq, coh, nm, uniform, mp):
     """Batch slot ``n`` for the pair of the row with values ``ri`` (:func:`row_values`) and
     rank ``j`` across image ``c``, history ``hist[e]`` (cleared: the acting ones are stored
-    back); returns whether the pair acts (touching, or within the cohesion reach)."""
+    back); returns whether the pair acts (touching, or within the cohesion reach).  The same
+    expressions as the loop body of :func:`_gather`, which keeps its own copy: the hot loop
+    written through this helper ran 35 % slower on one thread (5.0e6-5.9e6 against
+    8.2e6-9.0e6 particle-steps/s on the settled bed, interleaved processes, sixteenth
+    session); the mirror pass (:mod:`discrete.dem.mirror`) uses it."""
     xi0, xi1, xi2, radi, vi0, vi1, vi2, wi0, wi1, wi2, mi, ci = ri
     delx = xi0 - P[j, 0] + shifts[c, 0]
     dely = xi1 - P[j, 1] + shifts[c, 1]
