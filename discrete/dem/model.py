@@ -217,9 +217,11 @@ class DEMModel:
             self.check_guards()
         return k
 
-    def _advance_compiled(self, n: int, lim: float):
+    def _advance_compiled(self, n: int, lim: float, fused: bool | None = None):
         """Up to ``n`` steps in a compiled loop (:mod:`discrete.dem.advance`): one parallel
-        region per step when threaded (:mod:`discrete.dem.fused`), the two passes otherwise."""
+        region per step when threaded (:mod:`discrete.dem.fused`), the two passes otherwise
+        (``fused=False`` asks for the two passes on threads too: the tests compare them)."""
+        fused = self._par if fused is None else fused
         common = (self.kn_t, self.kt_t, self.zeta_t, self.mu_t, self.eps_t, self.sigma, self.rcoh, self.dt,
                   self.bounds, self.blocks, self.fbuf, self.tbuf)
         loads = (self._uniform_material, self.order, self._external_force, self._external_torque,
@@ -227,11 +229,11 @@ class DEMModel:
                  self.gravity, self.fr, self.tqr, self.wwr, self.Pn, self.xbr, self._moved)
         laws = (self._normal_arg, self._tangential_arg, self._cohesion_arg)
         tail = (self._ahead_moved, n, (0.5 * self.params.skin) ** 2, lim, self.time)
-        if self._par:
+        if fused and self._par:
             return advance_fused[True](*laws, self.P, self._P2, self.start, self.nbr, self.code, self.shifts,
                                        self.hist, self._hm, self._mstart, self._mk, self._mrow, *common, self._mfb,
                                        self._mtb, self.worst, self.gamma_t, *loads, self._wmaxs, *tail)
-        return advance_steps[False](*laws, self.P, self.start, self.nbr, self.code, self.shifts, self.hist,
+        return advance_steps[self._par](*laws, self.P, self.start, self.nbr, self.code, self.shifts, self.hist,
                                     *common, self.worst, self.gamma_t, *loads, *tail)
 
     def _step_ranked(self) -> None:

@@ -7,12 +7,13 @@ cohesion, external loads, walls): positions, forces and histories bit for bit in
 seen so far, velocities to round-off (in one pytest run 1 of 3600 velocity components
 differed by 2 ulp and 3 angular-velocity components by 4 ulp after 1200 steps; the cause is
 not found, docs/performance.md)."""
+from functools import partial
+
 import numba
 import numpy as np
 import pytest
 
 from discrete.dem import DEMModel, DEMParameters, Particles, PlaneWall
-from discrete.dem.advance import advance as two_pass
 from discrete.dem.beds import rain_positions
 from discrete.dem.materials import ContactPair, Interactions, Material
 from discrete.dem.mirror import balanced_bounds, mirror_lists
@@ -92,16 +93,6 @@ def _mixed_bed(n=1200, seed=3):
     return m
 
 
-def _two_pass(m, n, lim):
-    """DEMModel._advance_compiled with the two-pass threaded kernels."""
-    return two_pass[m._par](
-        m._normal_arg, m._tangential_arg, m._cohesion_arg, m.P, m.start, m.nbr, m.code, m.shifts, m.hist,
-        m.kn_t, m.kt_t, m.zeta_t, m.mu_t, m.eps_t, m.sigma, m.rcoh, m.dt, m.bounds, m.blocks, m.fbuf, m.tbuf,
-        m.worst, m.gamma_t, m._uniform_material, m.order, m._external_force, m._external_torque,
-        int(m._loads_used), m.wpoint, m.wnormal, m.wvel, m.wmat, m.whr, m.defined, m.gravity, m.fr, m.tqr,
-        m.wwr, m.Pn, m.xbr, m._moved, m._ahead_moved, n, (0.5 * m.params.skin) ** 2, lim, m.time)
-
-
 @pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs two numba threads")
 def test_fused_steps_repeat_and_follow_the_two_pass_threaded_steps(monkeypatch):
     saved = numba.get_num_threads()
@@ -109,7 +100,8 @@ def test_fused_steps_repeat_and_follow_the_two_pass_threaded_steps(monkeypatch):
     try:
         a, b, c = _mixed_bed(), _mixed_bed(), _mixed_bed()
         assert a._uniform_material < 0 and a.eps_t.max() > 0 and a._loads_used
-        monkeypatch.setattr(b, "_advance_compiled", lambda n, lim: _two_pass(b, n, lim), raising=False)
+        monkeypatch.setattr(b, "_advance_compiled", partial(DEMModel._advance_compiled, b, fused=False),
+                            raising=False)
         for m in (a, b, c):
             while m.iteration < 1200:
                 m.advance(60)
