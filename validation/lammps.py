@@ -130,7 +130,9 @@ def run(workdir, script: str, *, ranks: int = 1, timeout: float | None = None) -
     proc = subprocess.run(cmd, cwd=workdir, env=_env(), capture_output=True, text=True, timeout=timeout)
     log = (workdir / "log.lammps").read_text() if (workdir / "log.lammps").exists() else ""
     if proc.returncode != 0:
-        raise RuntimeError(f"LAMMPS failed ({proc.returncode}): {proc.stderr[-2000:]}\n{log[-2000:]}")
+        hint = (" (the wheel's MPI library is missing: pip install 'lammps[mpi]')"
+                if "libmpi" in proc.stderr else "")
+        raise RuntimeError(f"LAMMPS failed ({proc.returncode}){hint}: {proc.stderr[-2000:]}\n{log[-2000:]}")
     m = re.findall(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms", log)
     return {"loop_time": float(m[-1][0]) if m else float("nan"), "log": log}
 

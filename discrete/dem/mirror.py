@@ -19,7 +19,8 @@ from __future__ import annotations
 import numpy as np
 
 from ._jit import jit, jit_inline
-from .pairs import BATCH, _contacts, gather_entry, kn_rows, row_values
+from .forces import pair_meff
+from .pairs import BATCH, _contacts, kn_rows
 from .pieces import cohesion_active
 
 
@@ -95,16 +96,61 @@ def mirror_range(normal, tangential, cohesion, P, nbr, code, shifts, hm, ptab, s
     m = a
     while m < b:
         e = min(b, m + BATCH)
-        n = 0
-        for q in range(m, e):
-            k = mk[q]
-            acting = gather_entry(A2, n, P, shifts, row_values(P, mrow[q]), nbr[k], code[k], hm, q, rcsq, coh,
-                                  nm, uniform, mp)
-            kk[n] = q
-            n += 1 if acting else 0
+        n = _gather_mirror(P, nbr, code, shifts, hm, mk, mrow, m, e, rcsq, coh, nm, uniform, A2, kk, mp)
         _contacts(normal, tangential, cohesion, n, A, mp, ptab.ravel(), uniform, sigma, rcoh, dt, update, out)
         _scatter_mirror(P, nbr, mk, hm, n, kk, out, mfb, mtb)
         m = e
+
+
+@jit_inline
+def _gather_mirror(P, nbr, code, shifts, hm, mk, mrow, a, b, rcsq, coh, nm, uniform, A, kk, mp):
+    """Cross entries ``a:b`` into the batch as :func:`discrete.dem.pairs._gather` packs list
+    entries (the same expressions on the same values, so the same slots bit for bit), with
+    their mirror slots ``q`` in ``kk``; returns the count.  A copy of that loop body rather
+    than a shared per-entry helper: written through one (returning the row's values as a
+    tuple), this pass took 49-54 us for the settled bed's 482 cross entries against 18-19 us
+    (one thread, seventeenth session), and the pair pass a third more."""
+    n = 0
+    for q in range(a, b):
+        k = mk[q]
+        row = mrow[q]
+        j = nbr[k]
+        c = code[k]
+        radi = P[row, 3]
+        delx = P[row, 0] - P[j, 0] + shifts[c, 0]
+        dely = P[row, 1] - P[j, 1] + shifts[c, 1]
+        delz = P[row, 2] - P[j, 2] + shifts[c, 2]
+        rsq = delx * delx + dely * dely + delz * delz
+        radj = P[j, 3]
+        radsum = radi + radj
+        A[0, n] = delx
+        A[1, n] = dely
+        A[2, n] = delz
+        A[3, n] = rsq
+        A[4, n] = radsum
+        A[5, n] = P[row, 4] - P[j, 4]
+        A[6, n] = P[row, 5] - P[j, 5]
+        A[7, n] = P[row, 6] - P[j, 6]
+        A[8, n] = radi * P[row, 8] + radj * P[j, 8]
+        A[9, n] = radi * P[row, 9] + radj * P[j, 9]
+        A[10, n] = radi * P[row, 10] + radj * P[j, 10]
+        if uniform < 0:
+            ci = int(P[row, 11])
+            cj = int(P[j, 11])
+            A[11, n] = pair_meff(P[row, 7], P[j, 7], ci & 1, cj & 1)
+            mp[n] = (ci >> 1) * nm + (cj >> 1)
+        A[12, n] = hm[q, 0]
+        A[13, n] = hm[q, 1]
+        A[14, n] = hm[q, 2]
+        hm[q, 0] = 0.0
+        hm[q, 1] = 0.0
+        hm[q, 2] = 0.0
+        kk[n] = q
+        acting = rsq < radsum * radsum
+        if coh:
+            acting = acting or rsq < rcsq
+        n += 1 if acting else 0
+    return n
 
 
 @jit_inline

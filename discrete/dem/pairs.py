@@ -216,58 +216,6 @@ def _gather(cohesion, P, start, nbr, code, shifts, hist, rcoh, nm, uniform, i, k
     return n
 
 
-@jit_inline
-def row_values(P, row):
-    """A row's own values for :func:`gather_entry`: position, radius, velocity, ``r w``,
-    mass, code."""
-    radi = P[row, 3]
-    return (P[row, 0], P[row, 1], P[row, 2], radi, P[row, 4], P[row, 5], P[row, 6], radi * P[row, 8],
-            radi * P[row, 9], radi * P[row, 10], P[row, 7], int(P[row, 11]))
-
-
-@jit_inline
-def gather_entry(A, n, P, shifts, ri, j, c, hist, e, rcsq, coh, nm, uniform, mp):
-    """Batch slot ``n`` for the pair of the row with values ``ri`` (:func:`row_values`) and
-    rank ``j`` across image ``c``, history ``hist[e]`` (cleared: the acting ones are stored
-    back); returns whether the pair acts (touching, or within the cohesion reach).  The same
-    expressions as the loop body of :func:`_gather`, which keeps its own copy: the hot loop
-    written through this helper ran 35 % slower on one thread (5.0e6-5.9e6 against
-    8.2e6-9.0e6 particle-steps/s on the settled bed, interleaved processes, sixteenth
-    session); the mirror pass (:mod:`discrete.dem.mirror`) uses it."""
-    xi0, xi1, xi2, radi, vi0, vi1, vi2, wi0, wi1, wi2, mi, ci = ri
-    delx = xi0 - P[j, 0] + shifts[c, 0]
-    dely = xi1 - P[j, 1] + shifts[c, 1]
-    delz = xi2 - P[j, 2] + shifts[c, 2]
-    rsq = delx * delx + dely * dely + delz * delz
-    radj = P[j, 3]
-    radsum = radi + radj
-    cj = int(P[j, 11])
-    A[0, n] = delx
-    A[1, n] = dely
-    A[2, n] = delz
-    A[3, n] = rsq
-    A[4, n] = radsum
-    A[5, n] = vi0 - P[j, 4]
-    A[6, n] = vi1 - P[j, 5]
-    A[7, n] = vi2 - P[j, 6]
-    A[8, n] = wi0 + radj * P[j, 8]
-    A[9, n] = wi1 + radj * P[j, 9]
-    A[10, n] = wi2 + radj * P[j, 10]
-    if uniform < 0:
-        A[11, n] = pair_meff(mi, P[j, 7], ci & 1, cj & 1)
-        mp[n] = (ci >> 1) * nm + (cj >> 1)
-    A[12, n] = hist[e, 0]
-    A[13, n] = hist[e, 1]
-    A[14, n] = hist[e, 2]
-    hist[e, 0] = 0.0
-    hist[e, 1] = 0.0
-    hist[e, 2] = 0.0
-    acting = rsq < radsum * radsum
-    if coh:
-        acting = acting or rsq < rcsq
-    return acting
-
-
 @jit
 def _contacts(normal, tangential, cohesion, n, A, mp, ptab, uniform, sigma, rcoh, dt, update, out):
     """The contact law on a batch (:func:`_gather`'s rows): ``out`` rows force (3), ``tor``
