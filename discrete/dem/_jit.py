@@ -53,3 +53,17 @@ def use_threads(n_spheres: int, threads: int | None = None) -> bool:
     thread count when the caller has it; asking numba costs microseconds)."""
     threads = nb.get_num_threads() if threads is None else threads
     return threads > 1 and n_spheres >= PARALLEL_MIN_SPHERES
+
+
+@jit
+def serial_max(a):
+    """The largest element of a 1-d array, by a plain loop.  In a ``parallel=True`` kernel,
+    ``a.max()`` (and ``np.zeros``) become parallel regions of their own: a region launch and a
+    meeting of the threads each, several per step in the DEM's threaded kernels until the
+    seventeenth session (an empty region with three such maxima took about 9 us on two
+    threads, with none 2 us).  Called as a function compiled without ``parallel``, it stays
+    a loop in the calling thread."""
+    m = a[0]
+    for i in range(1, a.shape[0]):
+        m = max(m, a[i])
+    return m

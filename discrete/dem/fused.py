@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import numba as nb
 
-from ._jit import pjit
+from ._jit import pjit, serial_max
 from .mirror import mirror_range
 from .pairs import pair_range
 from .walls import close_range
@@ -49,4 +49,4 @@ def fused_step(normal, tangential, cohesion, P, Pw, start, nbr, code, shifts, hi
             normal, tangential, fbuf, tbuf, blocks, t, mfb[t], mtb[t], True, lo, hi, order, fext, text, loads, P,
             Pw, wpoint, wnormal, wvel, wmat, whr, kn_t, kt_t, zeta_t, mu_t, defined, dt, 1, gravity, 1, fr, tqr,
             wwr, 1, Pn, xbr)
-    return worst[:, 0].max(), wmaxs.max(), moved.max()
+    return serial_max(worst[:, 0]), serial_max(wmaxs), serial_max(moved)

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from ._jit import jit, jit_inline, pjit
+from ._jit import jit, jit_inline, pjit, serial_max
 
 from .clumps import free_rotation, quat_from_rotvec, quat_matrix, quat_mul
 from .state import FIXED, FREE, PRESCRIBED
@@ -137,7 +137,7 @@ def ranked_first_half(P, f, tq, dt, x_build, bounds):
     dtf = 0.5 * dt
     dtfrot = dtf / SPHERE_INERTIA
     nt = bounds.shape[0] - 1
-    dmax = np.zeros(nt)
+    dmax = np.empty(nt)  # (each thread writes its entry; np.zeros would be a parallel region)
     for t in nb.prange(nt):
         d = 0.0
         for s in range(bounds[t], bounds[t + 1]):
@@ -147,7 +147,7 @@ def ranked_first_half(P, f, tq, dt, x_build, bounds):
                                          f[s, 0], f[s, 1], f[s, 2], tq[s, 0], tq[s, 1],
                                          tq[s, 2], dt, dtf, dtfrot, x_build, 0, 1))
         dmax[t] = d
-    return dmax.max()
+    return serial_max(dmax)
 
 
 @jit

@@ -21,7 +21,7 @@ import math
 import numba as nb
 import numpy as np
 
-from ._jit import jit, jit_inline, pjit
+from ._jit import jit, jit_inline, pjit, serial_max
 from .forces import contact_core, pair_meff
 from .neighbours import BLOCK_SHIFT
 from .pieces import cohesion_active, cohesion_force
@@ -61,7 +61,7 @@ def pair_forces(normal, tangential, cohesion, P, start, nbr, code, shifts, hist,
         pair_range(normal, tangential, cohesion, P, start, nbr, code, shifts, hist, ptab, sigma, rcoh, dt, update,
                    bounds[t], bounds[t + 1], blocks[t], fbuf[t], tbuf[t], worst[t], uniform, A[t], out[t], kk[t],
                    ii[t], mp[t])
-    return worst[:, 0].max()
+    return serial_max(worst[:, 0])
 
 
 @jit_inline

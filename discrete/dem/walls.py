@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 
-from ._jit import jit, jit_inline, pjit
+from ._jit import jit, jit_inline, pjit, serial_max
 from .forces import contact_core
 from .integrators import SPHERE_INERTIA, _half_kick
 from .neighbours import BLOCK_SHIFT
@@ -217,13 +217,13 @@ def close_step_ranked(normal, tangential, fbuf, tbuf, blocks, bounds, order, fex
     wall overlap / radius and the largest ``moved``.  One pass and one
     parallel region per step fewer; the arithmetic is unchanged."""
     nt = bounds.shape[0] - 1
-    wmaxs = np.zeros(nt)
+    wmaxs = np.empty(nt)  # (each thread writes its entry; np.zeros would be a parallel region)
     for t in nb.prange(nt):
         wmaxs[t], moved[t] = close_range(
             normal, tangential, fbuf, tbuf, blocks, t, fbuf[t], tbuf[t], False, bounds[t], bounds[t + 1], order,
             fext, text, loads, P, P, wpoint, wnormal, wvel, wmat, hist, kn_t, kt_t, zeta_t, mu_t, defined, dt,
             update, gravity, kick, f, tq, worst, drift, Pn, x_build)
-    return wmaxs.max(), moved.max()
+    return serial_max(wmaxs), serial_max(moved)
 
 
 @jit
