@@ -6,9 +6,8 @@ to each, about a tenth of a two-thread step.  :func:`advance` runs the same two 
 :meth:`discrete.dem.model.DEMModel.step` (the pair pass, then the closing pass with the next
 step's first half) in a compiled loop and returns to Python only when the neighbour list needs
 a rebuild, an overlap exceeds its limit or the requested steps are done, so the results are
-bit-identical to stepping one at a time.  The threaded flavour calls the threaded kernels
-(numba runs their parallel loops from the compiled caller); :data:`advance_fused` runs each
-step in one parallel region instead (:mod:`discrete.dem.fused`), with the same results.
+bit-identical to stepping one at a time.  On threads :data:`advance_fused` runs each step in
+one parallel region (:mod:`discrete.dem.fused`), with the serial results.
 """
 from __future__ import annotations
 
@@ -19,9 +18,6 @@ from .fused import fused_step
 from .mirror import copy_histories
 from .pairs import batch_arrays, pair_forces, pair_table
 from .walls import close_step_ranked
-
-_pair_serial, _pair_threaded = pair_forces.serial, pair_forces.threaded
-_close_serial, _close_threaded = close_step_ranked.serial, close_step_ranked.threaded
 
 
 def _advance(normal, tangential, cohesion, P, start, nbr, code, shifts, hist, kn_t, kt_t, zeta_t, mu_t,
@@ -50,7 +46,7 @@ def _advance(normal, tangential, cohesion, P, start, nbr, code, shifts, hist, kn
 
 
 def _advance_fused(normal, tangential, cohesion, P, Pw, start, nbr, code, shifts, hist, hm, mstart, mk, mrow,
-                   kn_t, kt_t, zeta_t, mu_t, eps_t, sigma, rcoh, dt, bounds, blocks, fbuf, tbuf, mfb, mtb, worst,
+                   kn_t, kt_t, zeta_t, mu_t, eps_t, sigma, rcoh, dt, bounds, blocks, fbuf, tbuf, worst,
                    gamma_t, uniform, order, fext, text, loads, wpoint, wnormal, wvel, wmat, whr, defined, gravity,
                    fr, tqr, wwr, Pn, xbr, moved_t, wmaxs, moved, n, rebuild_sq, overlap_limit, time):
     """:func:`_advance` with :func:`fused_step`: the same stops and
@@ -65,9 +61,10 @@ def _advance_fused(normal, tangential, cohesion, P, Pw, start, nbr, code, shifts
     wm = 0.0
     while k < n and not moved > rebuild_sq:
         pm, wm, moved = _step(normal, tangential, cohesion, Pr, Pw, start, nbr, code, shifts, hist, hm, mstart, mk,
-                              mrow, ptab, sigma, rcoh, dt, bounds, blocks, fbuf, tbuf, mfb, mtb, worst, uniform,
+                              mrow, ptab, sigma, rcoh, dt, bounds, blocks, fbuf, tbuf, worst, uniform,
                               order, fext, text, loads, wpoint, wnormal, wvel, wmat, whr, kn_t, kt_t, zeta_t,
-                              mu_t, defined, gravity, fr, tqr, wwr, Pn, xbr, moved_t, wmaxs, A, out, kk, ii, mp)
+                              mu_t, defined, gravity, fr, tqr, wwr, Pn, xbr, moved_t, wmaxs, A, out, kk, ii, mp,
+                              1, 1, 1)
         k += 1
         Pr, Pw = Pw, Pr
         if pm > overlap_limit or wm > overlap_limit:
@@ -76,6 +73,27 @@ def _advance_fused(normal, tangential, cohesion, P, Pw, start, nbr, code, shifts
     if k % 2 == 1:
         P[:, :] = Pr
     return k, pm, wm, moved, time
+
+
+def _fused_once(normal, tangential, cohesion, P, Pw, start, nbr, code, shifts, hist, hm, mstart, mk, mrow,
+                kn_t, kt_t, zeta_t, mu_t, eps_t, sigma, rcoh, dt, bounds, blocks, fbuf, tbuf, worst,
+                gamma_t, uniform, order, fext, text, loads, wpoint, wnormal, wvel, wmat, whr, defined, gravity,
+                fr, tqr, wwr, Pn, xbr, moved_t, wmaxs, update, kick, drift):
+    """The pair and closing passes of the model's threaded ranked steps (``update``,
+    ``kick``, ``drift`` as for :func:`discrete.dem.walls.close_step_ranked`) by
+    :func:`fused_step`, in place in ``P`` (``Pw`` scratch): the threaded :meth:`step` is then
+    the serial one, and the threaded :func:`advance`, bit for bit.  Returns
+    ``(pair_max, wall_max, moved)``."""
+    copy_histories(hist, mk, hm)
+    Pw[:, :] = P
+    ptab = pair_table(kn_t, kt_t, zeta_t, mu_t, gamma_t, eps_t)
+    A, out, kk, ii, mp = batch_arrays(P, ptab, uniform, bounds.shape[0] - 1)
+    res = _step(normal, tangential, cohesion, P, Pw, start, nbr, code, shifts, hist, hm, mstart, mk, mrow, ptab,
+                sigma, rcoh, dt, bounds, blocks, fbuf, tbuf, worst, uniform, order, fext, text, loads, wpoint,
+                wnormal, wvel, wmat, whr, kn_t, kt_t, zeta_t, mu_t, defined, gravity, fr, tqr, wwr, Pn, xbr,
+                moved_t, wmaxs, A, out, kk, ii, mp, update, kick, drift)
+    P[:, :] = Pw
+    return res
 
 
 def _flavour(func, suffix, **kernels):
@@ -89,9 +107,11 @@ def _flavour(func, suffix, **kernels):
     return jit(f)
 
 
-#: index with the model's ``_par`` like the kernels (:class:`discrete.dem._jit.Dual`)
-advance = {False: _flavour(_advance, "_serial", _pair=_pair_serial, _close=_close_serial),
-           True: _flavour(_advance, "_threaded", _pair=_pair_threaded, _close=_close_threaded)}
+#: the serial steps (threads run :data:`advance_fused`)
+advance = _flavour(_advance, "_serial", _pair=pair_forces.serial, _close=close_step_ranked.serial)
 #: the same with one parallel region per step (:mod:`discrete.dem.fused`)
 advance_fused = {False: _flavour(_advance_fused, "_serial", _step=fused_step.serial),
                  True: _flavour(_advance_fused, "_threaded", _step=fused_step.threaded)}
+#: one fused step with the passes' flags (the threaded ranked :meth:`DEMModel.step`)
+fused_once = {False: _flavour(_fused_once, "_serial", _step=fused_step.serial),
+              True: _flavour(_fused_once, "_threaded", _step=fused_step.threaded)}

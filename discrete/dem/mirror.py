@@ -2,7 +2,7 @@
 lower thread's rows itself, so that no thread reads another's force buffer.
 
 The half list keeps a pair in the row of its lower rank, so the pairs that cross from one
-thread's ranks into the next ("cross entries": on the 2884-grain bed at two threads, 477 of
+thread's ranks into the next ("cross entries": on the 2884-grain bed at two threads, 482 of
 them, from the slab boundaries) are evaluated by the lower thread, which in the two-pass
 step (:func:`discrete.dem.pairs.pair_forces`, then
 :func:`discrete.dem.walls.close_step_ranked`) writes their reaction into its own buffer and the
@@ -10,9 +10,12 @@ higher thread sums it in the closing pass.  That hand-over needs the whole pair 
 before any closing pass starts: two parallel regions per step.  Here the higher thread
 evaluates each cross entry once more, from the same inputs with the same arithmetic (so the
 same result bit for bit), keeps its own copy of the entry's tangential history
-(``hm``, identical to the owner's ``hist`` as both make the same updates) and accumulates the
-reaction in its mirror buffer in list order, the order in which the owner would have
-written it.  :mod:`discrete.dem.fused` then runs a whole step in one region.
+(``hm``, identical to the owner's ``hist`` as both make the same updates) and subtracts the
+reaction from its own force buffer, before its own pairs, in list order.  A sphere's force
+then accumulates in one buffer in the order of the serial pair pass: the reactions from the
+rows below it in list order (the lower threads' rows first, then its own thread's), then its
+own row's sum.  So the threaded result is the serial one bit for bit, whatever the split.
+:mod:`discrete.dem.fused` runs a whole step in one region.
 """
 from __future__ import annotations
 
@@ -79,16 +82,12 @@ def balanced_bounds(start, nbr, nchunks: int, sphere_weight: float = 1.0, sweeps
 
 @jit
 def mirror_range(normal, tangential, cohesion, P, nbr, code, shifts, hm, ptab, sigma, rcoh, dt, update, a, b,
-                 mk, mrow, mfb, mtb, uniform, A2, out, kk, mp):
-    """Cross entries ``a:b`` (one thread's, :func:`mirror_lists`) into that thread's mirror
-    buffers ``mfb`` / ``mtb``: their rows (the thread's partners) are cleared and receive the
-    reactions in list order; ``hm`` holds the entries' histories; ``A2, out, kk, mp``: the
-    thread's batch rows (:func:`discrete.dem.pairs.batch_arrays`)."""
-    for m in range(a, b):
-        j = nbr[mk[m]]
-        for c in range(3):
-            mfb[j, c] = 0.0
-            mtb[j, c] = 0.0
+                 mk, mrow, fb, tb, uniform, A2, out, kk, mp):
+    """Cross entries ``a:b`` (one thread's, :func:`mirror_lists`) into that thread's force
+    buffers ``fb`` / ``tb`` (cleared: these are the first contributions to the partners'
+    rows): the partners receive the reactions in list order; ``hm`` holds the entries'
+    histories; ``A2, out, kk, mp``: the thread's batch rows
+    (:func:`discrete.dem.pairs.batch_arrays`)."""
     nm = kn_rows(ptab)
     A = A2.ravel()
     rcsq = rcoh * rcoh
@@ -98,7 +97,7 @@ def mirror_range(normal, tangential, cohesion, P, nbr, code, shifts, hm, ptab, s
         e = min(b, m + BATCH)
         n = _gather_mirror(P, nbr, code, shifts, hm, mk, mrow, m, e, rcsq, coh, nm, uniform, A2, kk, mp)
         _contacts(normal, tangential, cohesion, n, A, mp, ptab.ravel(), uniform, sigma, rcoh, dt, update, out)
-        _scatter_mirror(P, nbr, mk, hm, n, kk, out, mfb, mtb)
+        _scatter_mirror(P, nbr, mk, hm, n, kk, out, fb, tb)
         m = e
 
 

@@ -13,7 +13,7 @@ import numpy as np
 from . import forces, integrators, neighbours, pairs
 from ._jit import use_threads
 from .advance import advance as advance_steps
-from .advance import advance_fused
+from .advance import advance_fused, fused_once
 from .mirror import balanced_bounds, mirror_lists
 from .clumps import quat_matrix
 from .contacts import cohesion_law, kernel_arg, normal_law, tangential_law
@@ -217,11 +217,9 @@ class DEMModel:
             self.check_guards()
         return k
 
-    def _advance_compiled(self, n: int, lim: float, fused: bool | None = None):
+    def _advance_compiled(self, n: int, lim: float):
         """Up to ``n`` steps in a compiled loop (:mod:`discrete.dem.advance`): one parallel
-        region per step when threaded (:mod:`discrete.dem.fused`), the two passes otherwise
-        (``fused=False`` asks for the two passes on threads too: the tests compare them)."""
-        fused = self._par if fused is None else fused
+        region per step when threaded (:mod:`discrete.dem.fused`), the two passes otherwise."""
         common = (self.kn_t, self.kt_t, self.zeta_t, self.mu_t, self.eps_t, self.sigma, self.rcoh, self.dt,
                   self.bounds, self.blocks, self.fbuf, self.tbuf)
         loads = (self._uniform_material, self.order, self._external_force, self._external_torque,
@@ -229,12 +227,12 @@ class DEMModel:
                  self.gravity, self.fr, self.tqr, self.wwr, self.Pn, self.xbr, self._moved)
         laws = (self._normal_arg, self._tangential_arg, self._cohesion_arg)
         tail = (self._ahead_moved, n, (0.5 * self.params.skin) ** 2, lim, self.time)
-        if fused and self._par:
+        if self._par:
             return advance_fused[True](*laws, self.P, self._P2, self.start, self.nbr, self.code, self.shifts,
-                                       self.hist, self._hm, self._mstart, self._mk, self._mrow, *common, self._mfb,
-                                       self._mtb, self.worst, self.gamma_t, *loads, self._wmaxs, *tail)
-        return advance_steps[self._par](*laws, self.P, self.start, self.nbr, self.code, self.shifts, self.hist,
-                                    *common, self.worst, self.gamma_t, *loads, *tail)
+                                       self.hist, self._hm, self._mstart, self._mk, self._mrow, *common,
+                                       self.worst, self.gamma_t, *loads, self._wmaxs, *tail)
+        return advance_steps(*laws, self.P, self.start, self.nbr, self.code, self.shifts, self.hist,
+                             *common, self.worst, self.gamma_t, *loads, *tail)
 
     def _step_ranked(self) -> None:
         if self._touched:
@@ -395,12 +393,23 @@ class DEMModel:
             self._wmaxs = np.zeros(nt)
             self._mstart, self._mk, self._mrow = mirror_lists(self.start, self.nbr, self.bounds)
             self._hm = np.zeros((len(self._mk), 3))
-            self._mfb = np.zeros((nt, n, 3))  # only the rows of cross-entry partners are ever written
-            self._mtb = np.zeros((nt, n, 3))
             self._P2 = np.empty_like(self.P)
 
     def _forces(self, update: int, kick: int, drift: int = 0, threads: int | None = None):
         self._buffers(threads)
+        if self._ranked and self._par:   # one fused step: the serial results (discrete/dem/fused.py)
+            pair_max, wall_max, self._ahead_moved = fused_once[True](
+                self._normal_arg, self._tangential_arg, self._cohesion_arg, self.P, self._P2, self.start, self.nbr,
+                self.code, self.shifts, self.hist, self._hm, self._mstart, self._mk, self._mrow, self.kn_t,
+                self.kt_t, self.zeta_t, self.mu_t, self.eps_t, self.sigma, self.rcoh, self.dt, self.bounds,
+                self.blocks, self.fbuf, self.tbuf, self.worst, self.gamma_t, self._uniform_material, self.order,
+                self._external_force, self._external_torque, int(self._loads_used), self.wpoint, self.wnormal,
+                self.wvel, self.wmat, self.whr, self.defined, self.gravity, self.fr, self.tqr, self.wwr, self.Pn,
+                self.xbr, self._moved, self._wmaxs, update, kick, drift)
+            self._stale = True
+            self._ahead = bool(drift)
+            self._check_overlap(pair_max, wall_max)
+            return
         pair_max = pairs.pair_forces[self._par](self._normal_arg, self._tangential_arg, self._cohesion_arg, self.P, self.start,
                                       self.nbr, self.code, self.shifts, self.hist, self.kn_t, self.kt_t, self.zeta_t,
                                       self.mu_t, self.eps_t, self.sigma, self.rcoh, self.dt, update, self.bounds,
@@ -417,6 +426,9 @@ class DEMModel:
             self._ahead = bool(drift)
         else:
             wall_max = self._close_step_ids(update, kick)
+        self._check_overlap(pair_max, wall_max)
+
+    def _check_overlap(self, pair_max: float, wall_max: float) -> None:
         lim = self.params.max_overlap_fraction
         if pair_max > lim or wall_max > lim:
             self._raise_overlap()

@@ -95,11 +95,13 @@ def batch_arrays(P, ptab, uniform, nt):
 
 @jit
 def pair_range(normal, tangential, cohesion, P, start, nbr, code, shifts, hist, ptab, sigma, rcoh, dt, update,
-               lo, hi, blocks, fb, tb, worst, uniform, A2, out, kk, ii, mp):
+               lo, hi, blocks, fb, tb, worst, uniform, A2, out, kk, ii, mp, clear=True):
     """The pairs of rows ``lo:hi`` into one thread's buffers ``fb`` / ``tb`` (the blocks it
-    writes, ``blocks``, cleared first) and its ``worst``, with the thread's batch rows
+    writes, ``blocks``, cleared first unless ``clear`` is false: the fused step adds the
+    mirrored entries first) and its ``worst``, with the thread's batch rows
     ``A2, out, kk, ii, mp`` (:func:`batch_arrays`): see :func:`pair_forces`."""
-    _clear_blocks(fb, tb, blocks)
+    if clear:
+        clear_blocks(fb, tb, blocks)
     nm = kn_rows(ptab)
     A = A2.ravel()
     wsum = np.array([0.0, -1.0, -1.0])
@@ -141,7 +143,7 @@ def _fill_constants(A, ptab, q, meff):
 
 
 @jit_inline
-def _clear_blocks(fb, tb, blocks):
+def clear_blocks(fb, tb, blocks):
     n = fb.shape[0]
     for b in range(blocks.shape[0]):
         if blocks[b]:

@@ -84,10 +84,10 @@ def _buffer_sums(fbuf, tbuf, blocks, s):
 
 
 @jit_inline
-def _mirror_sums(mfb, mtb, fbuf, tbuf, t, s):
-    """``(0 + mfb[s]) + fbuf[t, s]`` per component (see :func:`close_range`)."""
-    return (0.0 + mfb[s, 0] + fbuf[t, s, 0], 0.0 + mfb[s, 1] + fbuf[t, s, 1], 0.0 + mfb[s, 2] + fbuf[t, s, 2],
-            0.0 + mtb[s, 0] + tbuf[t, s, 0], 0.0 + mtb[s, 1] + tbuf[t, s, 1], 0.0 + mtb[s, 2] + tbuf[t, s, 2])
+def _own_sums(fbuf, tbuf, t, s):
+    """``0 + fbuf[t, s]`` per component: :func:`_buffer_sums` of one thread's buffer."""
+    return (0.0 + fbuf[t, s, 0], 0.0 + fbuf[t, s, 1], 0.0 + fbuf[t, s, 2], 0.0 + tbuf[t, s, 0],
+            0.0 + tbuf[t, s, 1], 0.0 + tbuf[t, s, 2])
 
 
 @jit_inline
@@ -220,23 +220,22 @@ def close_step_ranked(normal, tangential, fbuf, tbuf, blocks, bounds, order, fex
     wmaxs = np.empty(nt)  # (each thread writes its entry; np.zeros would be a parallel region)
     for t in nb.prange(nt):
         wmaxs[t], moved[t] = close_range(
-            normal, tangential, fbuf, tbuf, blocks, t, fbuf[t], tbuf[t], False, bounds[t], bounds[t + 1], order,
+            normal, tangential, fbuf, tbuf, blocks, t, False, bounds[t], bounds[t + 1], order,
             fext, text, loads, P, P, wpoint, wnormal, wvel, wmat, hist, kn_t, kt_t, zeta_t, mu_t, defined, dt,
             update, gravity, kick, f, tq, worst, drift, Pn, x_build)
     return serial_max(wmaxs), serial_max(moved)
 
 
 @jit
-def close_range(normal, tangential, fbuf, tbuf, blocks, t, mfb, mtb, mirror, lo, hi, order, fext, text, loads, P,
+def close_range(normal, tangential, fbuf, tbuf, blocks, t, own, lo, hi, order, fext, text, loads, P,
                 Pw, wpoint, wnormal, wvel, wmat, hist, kn_t, kt_t, zeta_t, mu_t, defined, dt, update, gravity,
                 kick, f, tq, worst, drift, Pn, x_build):
     """The closing pass of ranks ``lo:hi`` (one thread's, :func:`close_step_ranked`); returns
     their largest wall overlap / radius and squared displacement since the build.  The
-    pair forces are the sums over the per-thread buffers (``mirror`` false), or, with
-    ``mirror`` (:mod:`discrete.dem.fused`), ``(0 + mfb[s]) + fbuf[t, s]``: the contributions
-    of the lower threads' rows in ``mfb``, accumulated in the same order as those threads
-    would have, then the thread's own, which is the same sum bit for bit.  The new
-    positions and velocities go to ``Pw`` (``P`` itself when stepping in place)."""
+    pair forces are the sums over the per-thread buffers, or with ``own``
+    (:mod:`discrete.dem.fused`) thread ``t``'s buffer alone, which holds every contribution
+    (:mod:`discrete.dem.mirror`).  The new positions and velocities go to ``Pw`` (``P`` itself
+    when stepping in place)."""
     dtf = 0.5 * dt
     dtfrot = dtf / SPHERE_INERTIA
     nw = wpoint.shape[0]
@@ -251,8 +250,8 @@ def close_range(normal, tangential, fbuf, tbuf, blocks, t, mfb, mtb, mirror, lo,
     wmax = 0.0
     dmax = 0.0
     for s in range(lo, hi):
-        if mirror:
-            f0, f1, f2, t0, t1, t2 = _mirror_sums(mfb, mtb, fbuf, tbuf, t, s)
+        if own:
+            f0, f1, f2, t0, t1, t2 = _own_sums(fbuf, tbuf, t, s)
         else:
             f0, f1, f2, t0, t1, t2 = _buffer_sums(fbuf, tbuf, blocks, s)
         if loads:

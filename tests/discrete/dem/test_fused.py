@@ -1,14 +1,10 @@
 """The fused threaded step (discrete/dem/fused.py, mirror.py): each thread evaluates the
 cross entries that reach into its ranks again, so a step runs in one parallel region.  The
 mirror lists must hold every cross entry once, with the thread that owns its partner; the
-split must balance the work it adds; the fused run must repeat itself bit for bit and follow
-the two-pass threaded step on a bed that takes every branch (two materials, unequal masses,
-cohesion, external loads, walls): positions, forces and histories bit for bit in the runs
-seen so far, velocities to round-off (in one pytest run 1 of 3600 velocity components
-differed by 2 ulp and 3 angular-velocity components by 4 ulp after 1200 steps; the cause is
-not found, docs/performance.md)."""
-from functools import partial
-
+split must balance the work it adds; and since every sphere's force is summed in one buffer
+in the serial pass's order, threaded runs must be the serial run bit for bit, for any thread
+count, on a bed that takes every branch (two materials, unequal masses, cohesion, external
+loads, walls)."""
 import numba
 import numpy as np
 import pytest
@@ -93,24 +89,44 @@ def _mixed_bed(n=1200, seed=3):
     return m
 
 
-@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs two numba threads")
-def test_fused_steps_repeat_and_follow_the_two_pass_threaded_steps(monkeypatch):
+def _run(threads, steps=1200, stepwise=False):
     saved = numba.get_num_threads()
-    numba.set_num_threads(2)
+    numba.set_num_threads(threads)
     try:
-        a, b, c = _mixed_bed(), _mixed_bed(), _mixed_bed()
-        assert a._uniform_material < 0 and a.eps_t.max() > 0 and a._loads_used
-        monkeypatch.setattr(b, "_advance_compiled", partial(DEMModel._advance_compiled, b, fused=False),
-                            raising=False)
-        for m in (a, b, c):
-            while m.iteration < 1200:
+        m = _mixed_bed()
+        while m.iteration < steps:
+            if stepwise:
+                m.step()
+            else:
                 m.advance(60)
-        assert a._par and len(a._mk) > 50                   # threaded, with cross entries
-        assert a.rebuilds > 1 and a.rebuilds == b.rebuilds
-        assert np.abs(a.f).max() > 0 and np.abs(a.hist).max() > 0
-        for name in ("x", "v", "w", "f", "tq", "wall_hist", "hist"):
-            assert np.array_equal(getattr(a, name), getattr(c, name)), name      # deterministic
-            ref = np.abs(getattr(b, name)).max()
-            assert np.abs(getattr(a, name) - getattr(b, name)).max() <= 1e-12 * ref, name
+        return m
     finally:
         numba.set_num_threads(saved)
+
+
+@pytest.fixture(scope="module")
+def serial_run():
+    m = _run(1)
+    assert not m._par and m._uniform_material < 0 and m.eps_t.max() > 0 and m._loads_used
+    assert m.rebuilds > 1 and np.abs(m.f).max() > 0 and np.abs(m.hist).max() > 0
+    return m
+
+
+@pytest.mark.parametrize("threads", [2, 3])
+def test_threaded_runs_are_the_serial_run_bit_for_bit(serial_run, threads):
+    if numba.config.NUMBA_NUM_THREADS < threads:
+        pytest.skip(f"needs {threads} numba threads")
+    m = _run(threads)
+    assert m._par and len(m._mk) > 50                          # threaded, with cross entries
+    assert m.rebuilds == serial_run.rebuilds
+    for name in ("x", "v", "w", "f", "tq", "wall_hist", "hist"):
+        assert np.array_equal(getattr(m, name), getattr(serial_run, name)), name
+
+
+@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs two numba threads")
+def test_threaded_single_steps_are_the_serial_run_bit_for_bit(serial_run):
+    m = _run(2, steps=300, stepwise=True)
+    ref = _run(1, steps=300)
+    assert m._par
+    for name in ("x", "v", "w", "f", "tq", "wall_hist", "hist"):
+        assert np.array_equal(getattr(m, name), getattr(ref, name)), name
