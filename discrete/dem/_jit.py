@@ -6,9 +6,13 @@ run serially: a thread-pool launch costs more than their whole step, and on a lo
 (other processes on the cores) each launch can wait a scheduler quantum.  Each flavour is
 compiled on first use only.
 """
+import platform
 import types
 
 import numba as nb
+from llvmlite import ir
+from numba.core import cgutils, types as nbtypes
+from numba.extending import intrinsic
 
 #: serial kernel / device function; numpy error model: no zero-division branches
 jit = nb.njit(cache=True, error_model="numpy")
@@ -67,3 +71,21 @@ def serial_max(a):
     for i in range(1, a.shape[0]):
         m = max(m, a[i])
     return m
+
+
+#: whether :func:`cycle_counter` may be called: on x86-64 it is the time-stamp counter
+#: (constant rate on current processors, readable from user code); elsewhere LLVM's cycle
+#: counter may be a register user code cannot read, so the callers skip it
+CYCLES_AVAILABLE = platform.machine().lower() in ("x86_64", "amd64")
+
+
+@intrinsic
+def cycle_counter(typingctx):
+    """The processor's cycle counter (``llvm.readcyclecounter``; call only where
+    :data:`CYCLES_AVAILABLE`): what each thread's share of a parallel step took, for
+    :mod:`discrete.dem.balance`."""
+    def codegen(context, builder, signature, args):
+        fn = cgutils.get_or_insert_function(builder.module, ir.FunctionType(ir.IntType(64), []),
+                                            "llvm.readcyclecounter")
+        return builder.call(fn, [])
+    return nbtypes.int64(), codegen

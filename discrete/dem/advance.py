@@ -48,9 +48,11 @@ def _advance(normal, tangential, cohesion, P, start, nbr, code, shifts, hist, kn
 def _advance_fused(normal, tangential, cohesion, P, Pw, start, nbr, code, shifts, hist, hm, mstart, mk, mrow,
                    kn_t, kt_t, zeta_t, mu_t, eps_t, sigma, rcoh, dt, bounds, blocks, fbuf, tbuf, worst,
                    gamma_t, uniform, order, fext, text, loads, wpoint, wnormal, wvel, wmat, whr, defined, gravity,
-                   fr, tqr, wwr, Pn, xbr, moved_t, wmaxs, moved, n, rebuild_sq, overlap_limit, time):
+                   fr, tqr, wwr, Pn, xbr, moved_t, wmaxs, timed, cycles, moved, n, rebuild_sq, overlap_limit,
+                   time):
     """:func:`_advance` with :func:`fused_step`: the same stops and
-    returns; ``P`` holds the final state (``Pw`` is scratch, overwritten)."""
+    returns; ``P`` holds the final state (``Pw`` is scratch, overwritten); ``timed, cycles``:
+    each thread's cycles (:mod:`discrete.dem.balance`)."""
     copy_histories(hist, mk, hm)
     Pw[:, :] = P
     ptab = pair_table(kn_t, kt_t, zeta_t, mu_t, gamma_t, eps_t)
@@ -64,7 +66,7 @@ def _advance_fused(normal, tangential, cohesion, P, Pw, start, nbr, code, shifts
                               mrow, ptab, sigma, rcoh, dt, bounds, blocks, fbuf, tbuf, worst, uniform,
                               order, fext, text, loads, wpoint, wnormal, wvel, wmat, whr, kn_t, kt_t, zeta_t,
                               mu_t, defined, gravity, fr, tqr, wwr, Pn, xbr, moved_t, wmaxs, A, out, kk, ii, mp,
-                              1, 1, 1)
+                              1, 1, 1, timed, cycles)
         k += 1
         Pr, Pw = Pw, Pr
         if pm > overlap_limit or wm > overlap_limit:
@@ -78,7 +80,7 @@ def _advance_fused(normal, tangential, cohesion, P, Pw, start, nbr, code, shifts
 def _fused_once(normal, tangential, cohesion, P, Pw, start, nbr, code, shifts, hist, hm, mstart, mk, mrow,
                 kn_t, kt_t, zeta_t, mu_t, eps_t, sigma, rcoh, dt, bounds, blocks, fbuf, tbuf, worst,
                 gamma_t, uniform, order, fext, text, loads, wpoint, wnormal, wvel, wmat, whr, defined, gravity,
-                fr, tqr, wwr, Pn, xbr, moved_t, wmaxs, update, kick, drift):
+                fr, tqr, wwr, Pn, xbr, moved_t, wmaxs, cycles, update, kick, drift):
     """The pair and closing passes of the model's threaded ranked steps (``update``,
     ``kick``, ``drift`` as for :func:`discrete.dem.walls.close_step_ranked`) by
     :func:`fused_step`, in place in ``P`` (``Pw`` scratch): the threaded :meth:`step` is then
@@ -91,7 +93,7 @@ def _fused_once(normal, tangential, cohesion, P, Pw, start, nbr, code, shifts, h
     res = _step(normal, tangential, cohesion, P, Pw, start, nbr, code, shifts, hist, hm, mstart, mk, mrow, ptab,
                 sigma, rcoh, dt, bounds, blocks, fbuf, tbuf, worst, uniform, order, fext, text, loads, wpoint,
                 wnormal, wvel, wmat, whr, kn_t, kt_t, zeta_t, mu_t, defined, gravity, fr, tqr, wwr, Pn, xbr,
-                moved_t, wmaxs, A, out, kk, ii, mp, update, kick, drift)
+                moved_t, wmaxs, A, out, kk, ii, mp, update, kick, drift, 0, cycles)
     P[:, :] = Pw
     return res
 

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import numba as nb
 
-from ._jit import pjit, serial_max
+from ._jit import cycle_counter, pjit, serial_max
 from .mirror import mirror_range
 from .pairs import clear_blocks, pair_range
 from .walls import close_range
@@ -29,15 +29,17 @@ from .walls import close_range
 def fused_step(normal, tangential, cohesion, P, Pw, start, nbr, code, shifts, hist, hm, mstart, mk, mrow, ptab,
                sigma, rcoh, dt, bounds, blocks, fbuf, tbuf, worst, uniform, order, fext, text, loads,
                wpoint, wnormal, wvel, wmat, whr, kn_t, kt_t, zeta_t, mu_t, defined, gravity, fr, tqr, wwr, Pn,
-               xbr, moved, wmaxs, A, out, kk, ii, mp, update, kick, drift):
+               xbr, moved, wmaxs, A, out, kk, ii, mp, update, kick, drift, timed, cycles):
     """One step from the state ``P`` to ``Pw``: per thread, its mirrored cross entries, its
     pairs, then the closing pass of its spheres (with ``kick``, ``drift``: the closing half
     kick, the next step's first half; as :func:`discrete.dem.walls.close_step_ranked`).
     ``Pw`` must hold ``P``'s radii, masses and codes and the immobile spheres' rows.
     Returns ``(pair_max, wall_max, moved)`` as the two passes do.  ``A, out, kk, ii, mp``:
-    every thread's batch rows (:func:`discrete.dem.pairs.batch_arrays`)."""
+    every thread's batch rows (:func:`discrete.dem.pairs.batch_arrays`).  With ``timed``,
+    ``cycles[t]`` is advanced by the cycles thread ``t`` took (:mod:`discrete.dem.balance`)."""
     nt = bounds.shape[0] - 1
     for t in nb.prange(nt):
+        c0 = cycle_counter() if timed else 0
         lo = bounds[t]
         hi = bounds[t + 1]
         clear_blocks(fbuf[t], tbuf[t], blocks[t])
@@ -49,4 +51,6 @@ def fused_step(normal, tangential, cohesion, P, Pw, start, nbr, code, shifts, hi
             normal, tangential, fbuf, tbuf, blocks, t, True, lo, hi, order, fext, text, loads, P, Pw, wpoint,
             wnormal, wvel, wmat, whr, kn_t, kt_t, zeta_t, mu_t, defined, dt, update, gravity, kick, fr, tqr, wwr,
             drift, Pn, xbr)
+        if timed:
+            cycles[t] += cycle_counter() - c0
     return serial_max(worst[:, 0]), serial_max(wmaxs), serial_max(moved)

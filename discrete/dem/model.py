@@ -11,10 +11,11 @@ import numba
 import numpy as np
 
 from . import forces, integrators, neighbours, pairs
-from ._jit import use_threads
+from ._jit import CYCLES_AVAILABLE, use_threads
 from .advance import advance as advance_steps
 from .advance import advance_fused, fused_once
-from .mirror import balanced_bounds, mirror_lists
+from .balance import ThreadBalance
+from .mirror import mirror_lists, thread_work
 from .clumps import quat_matrix
 from .contacts import cohesion_law, kernel_arg, normal_law, tangential_law
 from .errors import EnergyBlowUp, ExcessiveOverlap, NaNDetected, TimeStepTooLarge
@@ -154,6 +155,7 @@ class DEMModel:
         self._moved = np.zeros(1)
         self._ahead_moved = 0.0
         self._threads = -1
+        self._balance = None
         self._par = use_threads(n)
         if len(self.X):
             self._place()
@@ -201,8 +203,13 @@ class DEMModel:
             return 1
         threads = numba.get_num_threads()
         self._buffers(threads)
+        timed = self._par and CYCLES_AVAILABLE
+        if timed:
+            n = min(n, self._balance.window)
         lim = self.params.max_overlap_fraction
-        k, pair_max, wall_max, self._ahead_moved, t = self._advance_compiled(n, lim)
+        k, pair_max, wall_max, self._ahead_moved, t = self._advance_compiled(n, lim, timed)
+        if timed:
+            self._rebalance(k)
         if k == 0:           # the list needs a rebuild first
             self.step()
             return 1
@@ -217,7 +224,7 @@ class DEMModel:
             self.check_guards()
         return k
 
-    def _advance_compiled(self, n: int, lim: float):
+    def _advance_compiled(self, n: int, lim: float, timed: bool = False):
         """Up to ``n`` steps in a compiled loop (:mod:`discrete.dem.advance`): one parallel
         region per step when threaded (:mod:`discrete.dem.fused`), the two passes otherwise."""
         common = (self.kn_t, self.kt_t, self.zeta_t, self.mu_t, self.eps_t, self.sigma, self.rcoh, self.dt,
@@ -230,7 +237,8 @@ class DEMModel:
         if self._par:
             return advance_fused[True](*laws, self.P, self._P2, self.start, self.nbr, self.code, self.shifts,
                                        self.hist, self._hm, self._mstart, self._mk, self._mrow, *common,
-                                       self.worst, self.gamma_t, *loads, self._wmaxs, *tail)
+                                       self.worst, self.gamma_t, *loads, self._wmaxs, int(timed), self._cycles,
+                                       *tail)
         return advance_steps(*laws, self.P, self.start, self.nbr, self.code, self.shifts, self.hist,
                              *common, self.worst, self.gamma_t, *loads, *tail)
 
@@ -382,18 +390,39 @@ class DEMModel:
         if nt != self._threads:
             self._threads = nt
             n = self.P.shape[0]
-            # threads: ranges balanced for the fused step's mirrored cross entries
-            self.bounds = balanced_bounds(self.start, self.nbr, nt) if nt > 1 else neighbours.chunk_bounds(
-                self.start, nt)
+            if nt > 1 and (self._balance is None or self._balance.threads != nt):
+                self._balance = ThreadBalance(threads=nt)
             self._moved = np.zeros(nt)
-            self.blocks = neighbours.chunk_blocks(self.start, self.nbr, self.bounds)
             self.fbuf = np.zeros((nt, n, 3))  # cleared by each thread in the pair pass
             self.tbuf = np.zeros((nt, n, 3))
             self.worst = np.zeros((nt, 3))
             self._wmaxs = np.zeros(nt)
-            self._mstart, self._mk, self._mrow = mirror_lists(self.start, self.nbr, self.bounds)
-            self._hm = np.zeros((len(self._mk), 3))
             self._P2 = np.empty_like(self.P)
+            # threads: ranges balanced for the fused step's mirrored cross entries and the
+            # threads' measured speeds (discrete/dem/balance.py)
+            self._split(self._balance.bounds(self.start, self.nbr) if nt > 1 else
+                        neighbours.chunk_bounds(self.start, nt))
+
+    def _split(self, bounds: np.ndarray) -> None:
+        """Give the threads the rank ranges ``bounds`` (the results do not depend on them)."""
+        self.bounds = bounds
+        self.blocks = neighbours.chunk_blocks(self.start, self.nbr, bounds)
+        self._mstart, self._mk, self._mrow = mirror_lists(self.start, self.nbr, bounds)
+        self._hm = np.zeros((len(self._mk), 3))
+        self._cycles = np.zeros(len(bounds) - 1)
+        self._cycled = 0
+        self._work = thread_work(self.start, self.nbr, bounds) if len(bounds) > 2 else None
+
+    def _rebalance(self, steps: int) -> None:
+        """After ``steps`` timed fused steps: move the split when the threads' speeds ask."""
+        self._cycled += steps
+        if self._cycled >= self._balance.window:
+            new = self._balance.observe(self.start, self.nbr, self.bounds, self._work, self._cycles)
+            if new is None:
+                self._cycles[:] = 0.0
+                self._cycled = 0
+            else:
+                self._split(new)
 
     def _forces(self, update: int, kick: int, drift: int = 0, threads: int | None = None):
         self._buffers(threads)
@@ -405,7 +434,7 @@ class DEMModel:
                 self.blocks, self.fbuf, self.tbuf, self.worst, self.gamma_t, self._uniform_material, self.order,
                 self._external_force, self._external_torque, int(self._loads_used), self.wpoint, self.wnormal,
                 self.wvel, self.wmat, self.whr, self.defined, self.gravity, self.fr, self.tqr, self.wwr, self.Pn,
-                self.xbr, self._moved, self._wmaxs, update, kick, drift)
+                self.xbr, self._moved, self._wmaxs, self._cycles, update, kick, drift)
             self._stale = True
             self._ahead = bool(drift)
             self._check_overlap(pair_max, wall_max)

@@ -1,0 +1,72 @@
+"""Splitting the fused step's ranks between threads by measured speed (LAMMPS's
+``balance ... weight time`` idea, for threads).
+
+:func:`discrete.dem.mirror.balanced_bounds` gives each thread the same modelled work.  On a
+shared machine the threads do not run at the same speed: on the two-vCPU host of the DEM
+benchmark, in a fused run of the 2884-grain bed, one thread's share took 8-17 % longer than
+the other's for whole runs of several seconds, now the one thread and now the other, and for
+a few hundred steps at a time up to 60 % longer (per-thread cycle counts, seventeenth
+session); every step then waits for the slower thread.  :class:`ThreadBalance` keeps a
+smoothed speed per thread (modelled work per measured cycle, from
+:func:`discrete.dem.fused.fused_step`'s ``cycles``) and moves the split when the speeds
+predict an imbalance above ``tolerance``.  The split changes only which thread computes
+what: a fused step sums every force in the serial order, so the results are the same bit for
+bit whatever the split (``tests/discrete/dem/test_fused.py``).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .mirror import balanced_bounds
+
+
+@dataclass(kw_only=True)
+class ThreadBalance:
+    """Per-thread speeds and the split they ask for.
+
+    ``window``: steps between two looks at the speeds (the compiled loop returns to Python
+    this often); ``smoothing``: the weight of the newest window in the speeds (0-1];
+    ``tolerance``: the predicted relative excess of the slowest thread over the mean that
+    moves the split."""
+
+    threads: int
+    window: int = 200
+    smoothing: float = 0.5
+    tolerance: float = 0.03
+    speeds: np.ndarray = field(init=False)
+    moves: int = field(init=False, default=0)
+
+    def __post_init__(self):
+        if self.threads < 1:
+            raise ValueError(f"threads = {self.threads}: must be at least 1")
+        if self.window < 1:
+            raise ValueError(f"window = {self.window}: must be at least 1 step")
+        if not 0.0 < self.smoothing <= 1.0:
+            raise ValueError(f"smoothing = {self.smoothing}: must lie in (0, 1]")
+        if self.tolerance < 0.0:
+            raise ValueError(f"tolerance = {self.tolerance}: must be >= 0")
+        self.speeds = np.ones(self.threads)
+
+    def bounds(self, start, nbr) -> np.ndarray:
+        """The split of the current list for the current speeds."""
+        return balanced_bounds(start, nbr, self.threads, shares=self.speeds)
+
+    def observe(self, start, nbr, bounds, work, cycles) -> np.ndarray | None:
+        """Take one window's per-thread ``cycles`` for the split ``bounds`` with the modelled
+        ``work`` per thread (:func:`discrete.dem.mirror.thread_work`); returns a new split
+        when the speeds call for one, else None."""
+        if np.any(cycles <= 0):
+            return None
+        speed = work / cycles
+        self.speeds = (1.0 - self.smoothing) * self.speeds + self.smoothing * speed / speed.mean()
+        self.speeds /= self.speeds.mean()
+        predicted = work / self.speeds
+        if predicted.max() <= (1.0 + self.tolerance) * predicted.mean():
+            return None
+        new = self.bounds(start, nbr)
+        if np.array_equal(new, bounds):
+            return None
+        self.moves += 1
+        return new
