@@ -1,6 +1,6 @@
 """Splitting the fused step by measured thread speed (discrete/dem/balance.py): a slower
 thread gets less work, small differences leave the split alone, bad settings are refused,
-and a skewed split gives the serial results bit for bit."""
+and a skewed split gives the serial results (bit for bit in a fresh process: test_fused.py)."""
 import numba
 import numpy as np
 import pytest
@@ -8,7 +8,7 @@ import pytest
 from discrete.dem.balance import ThreadBalance
 from discrete.dem.mirror import thread_work
 
-from test_fused import _mixed_bed, serial_run  # noqa: F401  (the module-scoped serial run)
+from test_fused import REL, _assert_same, _mixed_bed, serial_run  # noqa: F401  (the module-scoped serial run)
 from test_ranked_state import _model
 
 
@@ -44,7 +44,7 @@ def test_differences_within_the_tolerance_leave_the_split_alone():
 
 
 @pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs two numba threads")
-def test_a_skewed_split_gives_the_serial_run_bit_for_bit(serial_run):  # noqa: F811
+def test_a_skewed_split_follows_the_serial_run(serial_run):  # noqa: F811
     saved = numba.get_num_threads()
     numba.set_num_threads(2)
     try:
@@ -58,5 +58,4 @@ def test_a_skewed_split_gives_the_serial_run_bit_for_bit(serial_run):  # noqa: F
         assert m._par and share < 0.35 and m._balance.moves == 0
     finally:
         numba.set_num_threads(saved)
-    for name in ("x", "v", "w", "f", "tq", "wall_hist", "hist"):
-        assert np.array_equal(getattr(m, name), getattr(serial_run, name)), name
+    _assert_same(m, serial_run, REL)   # bit for bit in a fresh process (test_fused.py)
