@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import types
 
-from ._jit import jit
+from ._jit import jit, jit_inline
 from .fused import fused_step
 from .mirror import copy_histories
 from .pairs import batch_arrays, pair_forces, pair_table
@@ -53,10 +53,8 @@ def _advance_fused(normal, tangential, cohesion, P, Pw, start, nbr, code, shifts
     """:func:`_advance` with :func:`fused_step`: the same stops and
     returns; ``P`` holds the final state (``Pw`` is scratch, overwritten); ``timed, cycles``:
     each thread's cycles (:mod:`discrete.dem.balance`)."""
-    copy_histories(hist, mk, hm)
-    Pw[:, :] = P
-    ptab = pair_table(kn_t, kt_t, zeta_t, mu_t, gamma_t, eps_t)
-    A, out, kk, ii, mp = batch_arrays(P, ptab, uniform, bounds.shape[0] - 1)
+    ptab, A, out, kk, ii, mp = _fused_setup(P, Pw, hist, mk, hm, kn_t, kt_t, zeta_t, mu_t, gamma_t, eps_t, uniform,
+                                            bounds)
     Pr = P
     k = 0
     pm = 0.0
@@ -77,6 +75,17 @@ def _advance_fused(normal, tangential, cohesion, P, Pw, start, nbr, code, shifts
     return k, pm, wm, moved, time
 
 
+@jit_inline
+def _fused_setup(P, Pw, hist, mk, hm, kn_t, kt_t, zeta_t, mu_t, gamma_t, eps_t, uniform, bounds):
+    """Before fused steps: the mirrors' histories from the owners', ``Pw`` a copy of ``P``,
+    the material-pair table and every thread's batch rows."""
+    copy_histories(hist, mk, hm)
+    Pw[:, :] = P
+    ptab = pair_table(kn_t, kt_t, zeta_t, mu_t, gamma_t, eps_t)
+    A, out, kk, ii, mp = batch_arrays(P, ptab, uniform, bounds.shape[0] - 1)
+    return ptab, A, out, kk, ii, mp
+
+
 def _fused_once(normal, tangential, cohesion, P, Pw, start, nbr, code, shifts, hist, hm, mstart, mk, mrow,
                 kn_t, kt_t, zeta_t, mu_t, eps_t, sigma, rcoh, dt, bounds, blocks, fbuf, tbuf, worst,
                 gamma_t, uniform, order, fext, text, loads, wpoint, wnormal, wvel, wmat, whr, defined, gravity,
@@ -86,10 +95,8 @@ def _fused_once(normal, tangential, cohesion, P, Pw, start, nbr, code, shifts, h
     :func:`fused_step`, in place in ``P`` (``Pw`` scratch): the threaded :meth:`step` is then
     the serial one, and the threaded :func:`advance`, bit for bit.  Returns
     ``(pair_max, wall_max, moved)``."""
-    copy_histories(hist, mk, hm)
-    Pw[:, :] = P
-    ptab = pair_table(kn_t, kt_t, zeta_t, mu_t, gamma_t, eps_t)
-    A, out, kk, ii, mp = batch_arrays(P, ptab, uniform, bounds.shape[0] - 1)
+    ptab, A, out, kk, ii, mp = _fused_setup(P, Pw, hist, mk, hm, kn_t, kt_t, zeta_t, mu_t, gamma_t, eps_t, uniform,
+                                            bounds)
     res = _step(normal, tangential, cohesion, P, Pw, start, nbr, code, shifts, hist, hm, mstart, mk, mrow, ptab,
                 sigma, rcoh, dt, bounds, blocks, fbuf, tbuf, worst, uniform, order, fext, text, loads, wpoint,
                 wnormal, wvel, wmat, whr, kn_t, kt_t, zeta_t, mu_t, defined, gravity, fr, tqr, wwr, Pn, xbr,
@@ -111,9 +118,7 @@ def _flavour(func, suffix, **kernels):
 
 #: the serial steps (threads run :data:`advance_fused`)
 advance = _flavour(_advance, "_serial", _pair=pair_forces.serial, _close=close_step_ranked.serial)
-#: the same with one parallel region per step (:mod:`discrete.dem.fused`)
-advance_fused = {False: _flavour(_advance_fused, "_serial", _step=fused_step.serial),
-                 True: _flavour(_advance_fused, "_threaded", _step=fused_step.threaded)}
-#: one fused step with the passes' flags (the threaded ranked :meth:`DEMModel.step`)
-fused_once = {False: _flavour(_fused_once, "_serial", _step=fused_step.serial),
-              True: _flavour(_fused_once, "_threaded", _step=fused_step.threaded)}
+#: the threaded steps, one parallel region each (:mod:`discrete.dem.fused`)
+advance_fused = _flavour(_advance_fused, "_threaded", _step=fused_step.threaded)
+#: one threaded fused step with the passes' flags (the threaded ranked :meth:`DEMModel.step`)
+fused_once = _flavour(_fused_once, "_threaded", _step=fused_step.threaded)

@@ -37,6 +37,7 @@ class ThreadBalance:
     tolerance: float = 0.03
     speeds: np.ndarray = field(init=False)
     moves: int = field(init=False, default=0)
+    _steps: int = field(init=False, default=0)
 
     def __post_init__(self):
         if self.threads < 1:
@@ -52,6 +53,21 @@ class ThreadBalance:
     def bounds(self, start, nbr) -> np.ndarray:
         """The split of the current list for the current speeds."""
         return balanced_bounds(start, nbr, self.threads, shares=self.speeds)
+
+    def restart_window(self) -> None:
+        """A new split: the steps counted so far were timed on the old one."""
+        self._steps = 0
+
+    def record(self, steps: int, start, nbr, bounds, work, cycles) -> np.ndarray | None:
+        """``steps`` more steps whose cycles ``cycles`` has summed: once a ``window`` is full,
+        :meth:`observe` it and clear ``cycles``; returns a new split or None."""
+        self._steps += steps
+        if self._steps < self.window:
+            return None
+        self._steps = 0
+        new = self.observe(start, nbr, bounds, work, cycles)
+        cycles[:] = 0.0
+        return new
 
     def observe(self, start, nbr, bounds, work, cycles) -> np.ndarray | None:
         """Take one window's per-thread ``cycles`` for the split ``bounds`` with the modelled

@@ -235,7 +235,7 @@ class DEMModel:
         laws = (self._normal_arg, self._tangential_arg, self._cohesion_arg)
         tail = (self._ahead_moved, n, (0.5 * self.params.skin) ** 2, lim, self.time)
         if self._par:
-            return advance_fused[True](*laws, self.P, self._P2, self.start, self.nbr, self.code, self.shifts,
+            return advance_fused(*laws, self.P, self._P2, self.start, self.nbr, self.code, self.shifts,
                                        self.hist, self._hm, self._mstart, self._mk, self._mrow, *common,
                                        self.worst, self.gamma_t, *loads, self._wmaxs, int(timed), self._cycles,
                                        *tail)
@@ -409,25 +409,22 @@ class DEMModel:
         self.blocks = neighbours.chunk_blocks(self.start, self.nbr, bounds)
         self._mstart, self._mk, self._mrow = mirror_lists(self.start, self.nbr, bounds)
         self._hm = np.zeros((len(self._mk), 3))
-        self._cycles = np.zeros(len(bounds) - 1)
-        self._cycled = 0
-        self._work = thread_work(self.start, self.nbr, bounds) if len(bounds) > 2 else None
+        self._cycles = np.zeros(len(bounds) - 1)   # per thread, since the last look (balance.py)
+        self._work = None
+        if len(bounds) > 2:
+            self._work = thread_work(self.start, self.nbr, bounds)
+            self._balance.restart_window()
 
     def _rebalance(self, steps: int) -> None:
         """After ``steps`` timed fused steps: move the split when the threads' speeds ask."""
-        self._cycled += steps
-        if self._cycled >= self._balance.window:
-            new = self._balance.observe(self.start, self.nbr, self.bounds, self._work, self._cycles)
-            if new is None:
-                self._cycles[:] = 0.0
-                self._cycled = 0
-            else:
-                self._split(new)
+        new = self._balance.record(steps, self.start, self.nbr, self.bounds, self._work, self._cycles)
+        if new is not None:
+            self._split(new)
 
     def _forces(self, update: int, kick: int, drift: int = 0, threads: int | None = None):
         self._buffers(threads)
         if self._ranked and self._par:   # one fused step: the serial results (discrete/dem/fused.py)
-            pair_max, wall_max, self._ahead_moved = fused_once[True](
+            pair_max, wall_max, self._ahead_moved = fused_once(
                 self._normal_arg, self._tangential_arg, self._cohesion_arg, self.P, self._P2, self.start, self.nbr,
                 self.code, self.shifts, self.hist, self._hm, self._mstart, self._mk, self._mrow, self.kn_t,
                 self.kt_t, self.zeta_t, self.mu_t, self.eps_t, self.sigma, self.rcoh, self.dt, self.bounds,
