@@ -1,4 +1,4 @@
-"""Dimensionless groups and bed shear stress (spec continuum.md section 1).
+"""Dimensionless groups and bed shear stress.
 
 ``R = (rho_s - rho_f)/rho_f``; Shields ``tau* = tau_b/((rho_s - rho_f) g d)``; Einstein
 ``q* = q_s/(d sqrt(R g d))``; Galileo ``Ga = sqrt(g d^3)/(eta/rho_f)``; settling and particle
@@ -118,8 +118,8 @@ def viscous_scales(*, rho_f, eta, g=GRAVITY) -> ViscousScales:
 
 
 def pi_groups(*, q_s, H, S, rho_f, eta, rho_s, d, mu_p, g_p, k_p, g=GRAVITY) -> dict[str, float]:
-    """The eight Pi groups of the 11 bedload inputs (spec section 1), plus the ``q*``, ``tau*``
-    and ``Ga`` they imply."""
+    """The eight Pi groups of the 11 bedload inputs (made dimensionless with the viscous
+    scales), plus the ``q*``, ``tau*`` and ``Ga`` they imply."""
     sc = viscous_scales(rho_f=rho_f, eta=eta, g=g)
     pi = {
         "Pi0": q_s * rho_f / eta,

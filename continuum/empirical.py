@@ -1,5 +1,5 @@
 """Empirical bedload relations, the shape-corrected master curve and the settling velocity of
-a sphere (spec continuum.md section 2).
+a sphere (Dietrich 1982).
 
 Every relation returns ``q* = 0`` below its threshold (never NaN, never negative).
 """
@@ -57,12 +57,13 @@ def _wong_parker(t, tc):
     return 3.97 * (t - tc) ** 1.5
 
 
-#: the five reference relations of spec section 2, by name
+#: the five reference bedload relations, by name
 BEDLOAD_RELATIONS: dict[str, BedloadRelation] = {r.name: r for r in (
     BedloadRelation("meyer_peter_mueller", "Meyer-Peter & Mueller (1948)", 0.047, _mpm),
     BedloadRelation("ashida_michiue", "Ashida & Michiue (1972)", 0.05, _ashida),
     BedloadRelation("engelund_fredsoe", "Engelund & Fredsoe (1976)", 0.05, _engelund),
-    # tau*_c from 0.037 to 0.0455 in the source; the middle of the range is the default
+    # tau*_c from 0.037 to 0.0455 in Fernandez Luque & Van Beek; the middle of the range is
+    # the default
     BedloadRelation("fernandez_luque_van_beek", "Fernandez Luque & Van Beek (1976)", 0.0413,
                     _fernandez_luque),
     BedloadRelation("wong_parker", "Wong & Parker (2006)", 0.0495, _wong_parker),

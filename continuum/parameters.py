@@ -1,4 +1,5 @@
-"""Physical parameters of a run: frozen, keyword-only, validated, SI, with the spec's defaults.
+"""Physical parameters of a run: frozen, keyword-only, validated, SI, with the model's
+default values (docs/model.md).
 
 A bad value raises ``ValueError`` naming the parameter, its value and the allowed range.
 """

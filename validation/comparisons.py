@@ -1,9 +1,9 @@
-"""Continuum-vs-discrete comparisons on the same problem (issue 6, item 4).
+"""Continuum-vs-discrete comparisons on the same problem.
 
-Each function takes homogenised discrete datasets (the data.md profile contract, as
-:class:`discrete.homogenise.ProfileAccumulator` writes them) and returns an
-``xarray.Dataset`` with the measured points beside the continuum closure or solver at the
-same conditions; each ``plot_*`` writes a PNG.
+Each function takes homogenised discrete datasets (the profile variables of
+docs/user-guide.md, as :class:`discrete.homogenise.ProfileAccumulator` writes them) and
+returns an ``xarray.Dataset`` with the measured points beside the continuum closure or
+solver at the same conditions; each ``plot_*`` writes a PNG.
 
 * :func:`drag_points` - the layer-wise measured drag coefficient ``F`` against the
   registered laws ``F_1``, ``F_2``, corrected ``F`` at that layer's ``phi`` and ``Re_d``.

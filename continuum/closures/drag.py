@@ -1,4 +1,4 @@
-"""Drag closures (spec continuum.md 3.4), selectable by name.
+"""Drag closures of the two-phase model (docs/model.md), selectable by name.
 
 ``f_d = K Delta U`` with ``K = 18 phi (1 - phi) eta F(phi, Re_d) / d^2`` and
 ``Re_d = (1 - phi) rho_f |Delta U| d / eta``.  Every law has ``F(0, 0) = 1`` (Stokes) and is
@@ -13,7 +13,8 @@ Registered laws (:data:`DRAG_LAWS`):
     Beetstra, van der Hoef & Kuipers (2007), fixed random arrays:
     ``10 phi/(1-phi)^2 + (1-phi)^2 (1 + 1.5 sqrt(phi))
     + [0.413 Re / (24 (1-phi)^2)] [(1-phi)^-1 + 3 phi (1-phi) + 8.4 Re^-0.343]
-    / [1 + 10^(3 phi) Re^(-(1 + 4 phi)/2)]`` (``10`` raised to ``3 phi``, as the spec fixes).
+    / [1 + 10^(3 phi) Re^(-(1 + 4 phi)/2)]`` (``10`` raised to the power ``3 phi``,
+    not a factor ``3 phi``).
 ``beetstra_mobile`` (``F``, the default)
     ``F_2 (1 - phi)^-1``: corrected for mobile grains.
 
@@ -95,7 +96,7 @@ beetstra_mobile = DragLaw("beetstra_mobile", "F", 2, _ufunc(_beetstra_mobile))
 #: name -> law
 DRAG_LAWS: dict[str, DragLaw] = {law.name: law for law in (single_particle, beetstra,
                                                             beetstra_mobile)}
-#: aliases accepted by :func:`get_drag_law` (the spec's symbols)
+#: aliases accepted by :func:`get_drag_law` (the laws' symbols ``F_1``, ``F_2``, ``F``)
 ALIASES = {"F_1": "single_particle", "F1": "single_particle", "F_2": "beetstra",
            "F2": "beetstra", "F": "beetstra_mobile", "corrected": "beetstra_mobile"}
 DEFAULT_DRAG = "beetstra_mobile"
@@ -111,7 +112,8 @@ def get_drag_law(name: str) -> DragLaw:
 
 
 def drag_reynolds(phi, slip, *, diameter, fluid_density, viscosity):
-    """``Re_d = (1 - phi) rho_f |Delta U| d / eta`` (spec 3.4, with the ``d`` the source omits)."""
+    """``Re_d = (1 - phi) rho_f |Delta U| d / eta`` (with the grain
+    diameter ``d``, which some statements of this closure omit)."""
     return (1.0 - np.asarray(phi, float)) * fluid_density * np.abs(slip) * diameter / viscosity
 
 

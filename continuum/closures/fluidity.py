@@ -1,4 +1,4 @@
-"""Nonlocal granular fluidity (NGF) closure (spec continuum.md 3.6): pure numpy, no FiPy.
+"""Nonlocal granular fluidity (NGF) closure (docs/ngf.md): pure numpy, no FiPy.
 
 The fluidity ``g`` (named ``fluidity`` in code) obeys (Kamrin & Koval 2012, Henann & Kamrin
 2013)
@@ -19,12 +19,12 @@ Two limits are closed forms (and tests):
 * ``mu < mu_1`` and ``g`` small enough that ``k g << c``: ``g`` decays exponentially with the
   length ``xi = A d / sqrt(c)``.
 
-Default ``I_0``: the dry limit (``eta -> 0``, so ``I_m = I``) of the two-phase flow rule of
-spec 3.1 is exactly ``mu = mu_1 + (mu_2 - mu_1)/(1 + b/I)``, so the dry ``mu(I)`` fit of the
-same grains has ``I_0 = b = 5`` (:class:`continuum.closures.rheology.FlowRule`).  With this
-default the NGF recovers, in homogeneous dry flow, the same local law as the two-phase
-model; ``I_0 = 0.279`` (Jop et al. 2005, glass beads) is the usual dry-granular value and
-may be passed instead.
+Default ``I_0``: the dry limit (``eta -> 0``, so ``I_m = I``) of the two-phase mu(I_m) flow
+rule (:mod:`continuum.closures.rheology`) is exactly ``mu = mu_1 + (mu_2 - mu_1)/(1 + b/I)``,
+so the dry ``mu(I)`` fit of the same grains has ``I_0 = b = 5``
+(:class:`continuum.closures.rheology.FlowRule`).  With this default the NGF recovers, in
+homogeneous dry flow, the same local law as the two-phase model; ``I_0 = 0.279`` (Jop et
+al. 2005, glass beads) is the usual dry-granular value and may be passed instead.
 """
 from __future__ import annotations
 
@@ -35,7 +35,7 @@ import numpy as np
 from continuum.closures.rheology import FlowRule
 from continuum.validate import positive
 
-#: default ``I_0``: the ``b`` of the spec's mu(I_m) rule, whose dry limit is the dry mu(I) law
+#: default ``I_0``: the ``b`` of the mu(I_m) flow rule, whose dry limit is the dry mu(I) law
 DEFAULT_I0 = FlowRule().b
 
 

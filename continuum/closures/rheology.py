@@ -1,4 +1,5 @@
-"""The unified mu(I_m) granular flow rule (spec continuum.md 3.1).
+"""The unified mu(I_m) granular flow rule (after Baumgarten & Kamrin 2019,
+J. Fluid Mech. 861; docs/model.md).
 
 Definitions: ``I = gamma_dot d / sqrt(p_p / rho_s)``, ``I_v = eta gamma_dot / p_p``,
 ``I_m = sqrt(2 I_v + I**2)``;
@@ -33,7 +34,7 @@ from continuum.validate import in_range, positive
 
 @dataclass(frozen=True, kw_only=True)
 class FlowRule:
-    """Constants of the mu(I_m) rule (spec 3.1): defaults ``a = sqrt(2)/2``, ``mu_1 = 0.37``,
+    """Constants of the mu(I_m) rule: defaults ``a = sqrt(2)/2``, ``mu_1 = 0.37``,
     ``mu_2 = 0.70``, ``phi_m = 0.62``, ``b = 5``."""
 
     mu_1: float = 0.37
@@ -62,7 +63,8 @@ def mixed_inertial_number(shear_rate, pressure, *, diameter, density, viscosity)
 
 
 def friction_coefficient(i_m, phi, i_v, rule: FlowRule = FlowRule()):
-    """``mu(I_m)`` of spec 3.1 for given ``I_m``, ``phi`` and ``I_v`` (each array-like, ``I_m > 0``)."""
+    """``mu(I_m)`` of the module docstring for given ``I_m``, ``phi`` and ``I_v`` (each
+    array-like, ``I_m > 0``)."""
     i_m = np.asarray(i_m, float)
     r = rule
     return (r.mu_1 + (r.mu_2 - r.mu_1) * i_m / (r.b + i_m)
@@ -70,7 +72,7 @@ def friction_coefficient(i_m, phi, i_v, rule: FlowRule = FlowRule()):
 
 
 def steady_packing(i_m, rule: FlowRule = FlowRule()):
-    """``phi_eq = phi_m / (1 + a I_m)`` (spec 3.1)."""
+    """``phi_eq = phi_m / (1 + a I_m)`` (the steady packing)."""
     return rule.phi_m / (1.0 + rule.a * np.asarray(i_m, float))
 
 
@@ -135,7 +137,7 @@ def steady_packing_sw(w, s, *, diameter, density, viscosity, rule: FlowRule = Fl
 
 
 def shear_stress(shear_rate, pressure, *, diameter, density, viscosity, rule: FlowRule = FlowRule()):
-    """Flowing shear stress ``tau_s = mu(I_m) p_p`` on the steady packing (spec 3.1), finite and
+    """Flowing shear stress ``tau_s = mu(I_m) p_p`` on the steady packing, finite and
     smooth through ``p_p = 0``."""
     g = np.asarray(shear_rate, float)
     p = np.asarray(pressure, float)
@@ -148,7 +150,7 @@ def shear_stress(shear_rate, pressure, *, diameter, density, viscosity, rule: Fl
 
 
 def is_static(shear_stress_value, pressure, rule: FlowRule = FlowRule()):
-    """Static criterion (spec 3.1): not flowing where ``|tau_s| < mu_1 p_p``."""
+    """Static criterion: not flowing where ``|tau_s| < mu_1 p_p``."""
     return np.abs(np.asarray(shear_stress_value, float)) < rule.mu_1 * np.asarray(pressure, float)
 
 

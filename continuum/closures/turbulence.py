@@ -1,16 +1,18 @@
-"""Packing-based mixing-length turbulence and turbulent drift (spec continuum.md 3.2-3.3).
+"""Packing-based mixing-length turbulence and turbulent drift of the two-phase model
+(docs/model.md).
 
 * Mixing length set by packing, no wall distance: ``l_m = prefactor d (phi_m - phi)^3``,
   bounded below by ``floor d`` (defaults 3 and 0.2), so ``l_m`` lies in
   ``[0.2 d, 3 d phi_m^3]``.
 * Eddy viscosity ``eta_t = (1 - phi) rho_f l_m^2 |dU_f/dz|``; fluid stress
   ``tau_f = (eta + eta_t) dU_f/dz``.
-* Drift (sign convention).  The source writes ``u_d = -(eta_t/(rho_f Sigma_s phi)) grad phi``
-  with ``Delta U = U_s - U_f + u_d``; taken literally the drag on the grains then points down
-  the concentration gradient's opposite and pushes grains *down*.  grainflow implements the
-  physical (Fickian) reading: the drift velocity of the grains is
-  ``u_d = -(eta_t / (rho_f Sigma_s phi)) dphi/dz``, positive (upward) where ``phi`` falls
-  upward, and the drag it causes *on the grains* points along ``u_d``: it holds them up.
+* Drift (sign convention).  The published model writes
+  ``u_d = -(eta_t/(rho_f Sigma_s phi)) grad phi`` with ``Delta U = U_s - U_f + u_d``; taken
+  literally the drag on the grains then points down the concentration gradient's opposite
+  and pushes grains *down*.  grainflow implements the physical (Fickian) reading: the drift
+  velocity of the grains is ``u_d = -(eta_t / (rho_f Sigma_s phi)) dphi/dz``, positive
+  (upward) where ``phi`` falls upward, and the drag it causes *on the grains* points along
+  ``u_d``: it holds them up.
   Per unit mixture volume the vertical support is ``K u_d / (1 - phi)``, which with
   ``K = 18 phi (1 - phi) eta F / d^2`` is ``-D dphi/dz`` with the drift pressure coefficient
   ``D = 18 eta F eta_t / (d^2 rho_f Sigma_s)`` (no division by ``phi`` anywhere).
@@ -27,7 +29,7 @@ from continuum.validate import in_range, positive
 @dataclass(frozen=True, kw_only=True)
 class Turbulence:
     """Mixing-length and drift constants: ``l_m = prefactor d (phi_m - phi)^3 >= floor d``
-    (spec 3.2: 3 and 0.2), turbulent Schmidt number ``Sigma_s = 0.3`` (spec 3.3)."""
+    (defaults 3 and 0.2), turbulent Schmidt number ``Sigma_s`` (default 0.3)."""
 
     mixing_length_prefactor: float = 3.0
     mixing_length_floor: float = 0.2

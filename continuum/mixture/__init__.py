@@ -1,4 +1,4 @@
-"""The two-phase mixture model on the wide wall-free (WWF) column (spec continuum.md 3)."""
+"""The two-phase mixture model on the wide wall-free (WWF) column (docs/model.md)."""
 from continuum.mixture.problem import WideWallFree
 from continuum.mixture.solve import steady_state
 

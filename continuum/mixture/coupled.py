@@ -1,4 +1,4 @@
-"""Coupled mode (spec 3.6, "coupled use"): the nonlocal granular fluidity as the flow rule of
+"""Coupled mode (docs/ngf.md, "Coupled mode"): the nonlocal granular fluidity as the flow rule of
 the grains wherever the bed is dense, the local mu(I_m) rule above, in one steady solve.
 
 In the NGF zone (faces from the fixed base up to where ``phi`` falls below

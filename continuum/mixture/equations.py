@@ -1,4 +1,4 @@
-"""Finite-volume discretisation of the WWF equations (spec continuum.md 3.5).
+"""Finite-volume discretisation of the WWF equations (docs/model.md).
 
 Grid: ``N`` uniform cells on ``[0, Z]``; faces ``j = 0..N`` (face 0 the fixed base, face ``N``
 the free surface).  Unknowns, interleaved per cell ``i`` as ``x[6 i + k]``:
@@ -115,9 +115,9 @@ class Discretisation:
 
     @property
     def drift_in_drag(self) -> float:
-        """Weight of the vertical drift in the drag law's relative speed ``|Delta U|`` (spec
-        3.3: "drag uses Delta U = U_s - U_f plus the drift term"; 1, the default, is the
-        spec's model; 0 drops the drift from ``Re_d``, for comparison only)."""
+        """Weight of the vertical drift in the drag law's relative speed ``|Delta U|``
+        (the drag uses ``Delta U = U_s - U_f`` plus the drift term; 1, the default, is the
+        model of docs/model.md; 0 drops the drift from ``Re_d``, for comparison only)."""
         return float(self.prm[K.P_DRIFT_IN_DRAG])
 
     @drift_in_drag.setter

@@ -94,7 +94,7 @@ def compute_fields(x, prm, law_id, fit_stiffness, n_top, n_ngf, F):
         F[F_TF, i] = (eta + eta_t) * F[F_GF, i]
     for i in range(n):
         # turbulent drift of the grains, u_d = -(eta_t / (rho_f Sigma_s)) d ln(phi)/dz
-        # (spec 3.3), at faces
+        # (continuum.closures.turbulence), at faces
         if 0 < i < n_top and F[F_PHI, i] > 0.0 and F[F_PHI, i - 1] > 0.0:
             F[F_UDF, i] = -F[F_ETAT, i] / (rho_f * prm[P_SCHMIDT]) * (
                 np.log(F[F_PHI, i]) - np.log(F[F_PHI, i - 1])) / dz
@@ -164,7 +164,7 @@ def x_w(F, i):
 
 @numba.njit(cache=True)
 def ngf_row(F, prm, i, shear):
-    """Steady NGF row at face ``i`` (spec 3.6), relative to the size of its terms:
+    """Steady NGF row at face ``i`` (docs/ngf.md), relative to the size of its terms:
     ``A^2 d^2 g'' - (mu_2 - mu_1)(mu_1 - mu)/(mu_2 - mu) g - b_n sqrt(rho_s d^2/p_p) mu g^2``,
     with ``g = 0`` at the fixed base (face 0) and, at the top of the NGF zone, the fluidity
     ``gam/mu`` of the first face on the local rule."""

@@ -1,8 +1,8 @@
 """The march from rest: implicit-Euler pseudo-transient of the WWF equations from a settled
 bed under still water, with growing time steps, until the steady rows are nearly satisfied.
 
-It decides *which* steady state the solver reports (spec 3.5, "Which steady state"): the one
-the transient reaches from rest.  The steady Newton solve then polishes it.
+It decides *which* steady state the solver reports (docs/model.md): the one the transient
+reaches from rest.  The steady Newton solve then polishes it.
 """
 from __future__ import annotations
 

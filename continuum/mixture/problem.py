@@ -1,4 +1,4 @@
-"""The wide wall-free (WWF) bedload problem of spec continuum.md 3.5: what is given.
+"""The wide wall-free (WWF) bedload problem (docs/model.md): what is given.
 
 Bed-aligned axes (``x`` downstream, ``z`` bed-normal up), slope ``S = tan(theta)``, a fixed
 no-slip base at ``z = 0`` and a free surface at ``z = Z``; the sediment inventory per unit
@@ -28,8 +28,9 @@ class WideWallFree:
     """Grains, fluid, channel and closures of one WWF problem.
 
     ``resolution`` is the number of cells per grain diameter (default 20).  ``flow_rule``:
-    ``"local"`` (the mu(I_m) rule of spec 3.1 everywhere) or ``"ngf"`` (coupled mode: the
-    nonlocal granular fluidity of spec 3.6 with constants ``ngf`` wherever the bed is dense,
+    ``"local"`` (the mu(I_m) rule of :mod:`continuum.closures.rheology` everywhere) or
+    ``"ngf"`` (coupled mode: the nonlocal granular fluidity of
+    :mod:`continuum.closures.fluidity` with constants ``ngf`` wherever the bed is dense,
     ``phi >= ngf_dense_packing``, and the local rule above).
     """
 

@@ -32,10 +32,10 @@ def steady_state(*, grains: Grains | None = None, fluid: Fluid | None = None,
     shear flow on a coarse grid, then refined and polished by Newton's method.
 
     ``flow_rule="ngf"`` is the coupled mode: the nonlocal granular fluidity (constants
-    ``ngf``, spec 3.6) is the grains' flow rule wherever the bed is dense, so the creep of the
+    ``ngf``, docs/ngf.md) is the grains' flow rule wherever the bed is dense, so the creep of the
     bed below the surface comes out of the same solve (:mod:`continuum.mixture.coupled`).
 
-    Returns the profile dataset of ``shared/spec/data.md`` with the scalars (``bed_surface``,
+    Returns the profile dataset (docs/user-guide.md, Datasets) with the scalars (``bed_surface``,
     ``water_depth``, ``tau_star``, ``q_star``, ...), residuals and iteration counts as
     attributes.  Raises :class:`continuum.errors.ConvergenceError` (with the residual
     history) if a solve does not converge, ``ValueError`` for bad input.

@@ -1,4 +1,5 @@
-"""Nonlocal granular fluidity (NGF) creep below the bed (spec continuum.md 3.6).
+"""Nonlocal granular fluidity (NGF) creep below the bed (Kamrin & Koval 2012,
+Henann & Kamrin 2013; docs/ngf.md).
 
 :mod:`continuum.ngf.solver` solves the fluidity equation on a bed-normal column with FiPy
 (steady and transient); :mod:`continuum.ngf.creep` is the standalone creep mode (stresses

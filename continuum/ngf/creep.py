@@ -1,10 +1,10 @@
-"""Standalone NGF creep mode (spec continuum.md 3.6): creep below a bed driven by a given
+"""Standalone NGF creep mode (docs/ngf.md): creep below a bed driven by a given
 fluid forcing profile.
 
-Input: a profile dataset (``shared/spec/data.md`` names, dims ``z``; e.g. from
-:func:`continuum.mixture.steady_state` or a homogenised discrete run) with ``phi`` and
-``drag_force`` ``f_d`` (x momentum exchange of spec 3, from the solid to the fluid: it enters
-the solid balance as ``-f_d``), and the attribute ``bed_surface``.  Steps:
+Input: a profile dataset (the variable names of docs/user-guide.md, Datasets; dims ``z``;
+e.g. from :func:`continuum.mixture.steady_state` or a homogenised discrete run) with ``phi``
+and ``drag_force`` ``f_d`` (x momentum exchange of the two-phase model, from the solid to the
+fluid: it enters the solid balance as ``-f_d``), and the attribute ``bed_surface``.  Steps:
 
 1. Solid x-momentum, integrated down from zero stress at the top of the profile (the free
    surface): ``d tau_s/dz = -(phi rho_s g_x - f_d)``, exactly as the two-phase finite
@@ -73,7 +73,7 @@ def _attr(ds, key, default):
 
 def parameters_from_attrs(ds: xr.Dataset) -> dict:
     """Grains, fluid, channel and flow rule from a dataset's ``prefix_field`` attributes
-    (the spec defaults where an attribute is absent)."""
+    (the class defaults where an attribute is absent)."""
     out = {}
     for prefix, cls in (("grains", Grains), ("fluid", Fluid), ("channel", Channel),
                         ("rheology", FlowRule), ("turbulence", Turbulence)):

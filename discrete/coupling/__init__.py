@@ -1,4 +1,4 @@
-"""DEM-LBM coupling (spec discrete.md sections 2, 3): :class:`CoupledModel` steps a
+"""DEM-LBM coupling: :class:`CoupledModel` steps a
 :class:`~discrete.dem.DEMModel` and an :class:`~discrete.lbm.LBMModel` together, driven by
 :class:`discrete.simulation.Simulation` like either engine (docs/coupling.md)."""
 from .errors import CouplingError, GeometryMismatch, GrainTooFast, TimeStepMismatch

@@ -1,5 +1,5 @@
 """Lubrication correction for a sphere approaching a plane wall closer than the lattice
-resolves (an option of the coupler; the spec's coupling has none).
+resolves (an option of the coupler, off by default).
 
 Below a gap of about one lattice spacing no fluid node, or a single node layer, is left
 between a sphere and a wall, and the resolved momentum exchange no longer carries the
@@ -20,18 +20,17 @@ through the contact instead, the force would act as a dashpot of ``6 pi eta a^2 
 in parallel with the contact spring, and the loss would grow with the contact's (numerical)
 duration: with a contact of 60 fluid steps it lowered the tiny bouncing case's
 ``e_wet/e_dry`` from 0.92 to 0.45 (docs/coupling.md).  The cut-off ``h_c = 2/3 dx`` is
-waLBerla's (``lubricationCutOffDistanceNormal``; ``LubricationCorrectionKernel``, read
-here in stored copies of ``lssfau/walberla``); its wet-collision benchmarks take the
-roughness ``h_min`` between 0.0005 a (``SphereWallCollision``) and 0.002 a
-(``ObliqueWetCollision``, Joseph et al.'s steel sphere in glycerol), and the default
-0.0016 a lies in that range.
+waLBerla's (``lubricationCutOffDistanceNormal``; ``LubricationCorrectionKernel`` in
+``lssfau/walberla``); its wet-collision benchmarks take the roughness ``h_min`` between
+0.0005 a (``SphereWallCollision``) and 0.002 a (``ObliqueWetCollision``, Joseph et al.'s
+steel sphere in glycerol), and the default 0.0016 a lies in that range.
 
-Pairs of spheres (``pairs=True``, the default; added in the fifteenth session): the same
-force between two spheres of radii ``a_1``, ``a_2`` at surface gap ``h``, with the reduced
-radius ``a* = a_1 a_2 / (a_1 + a_2)`` in place of ``a`` (the leading term for two spheres,
-``6 pi eta a*^2 u_n / h``; ``a/2`` for equal spheres), ``n`` from the first centre to the
-second, ``u_n`` the normal relative velocity, ``h_min`` taken as ``min_gap a*``, equal and
-opposite on the two.  Tangential and rotational parts are not included.
+Pairs of spheres (``pairs=True``, the default): the same force between two spheres of radii
+``a_1``, ``a_2`` at surface gap ``h``, with the reduced radius ``a* = a_1 a_2 / (a_1 + a_2)``
+in place of ``a`` (the leading term for two spheres, ``6 pi eta a*^2 u_n / h``; ``a/2`` for
+equal spheres), ``n`` from the first centre to the second, ``u_n`` the normal relative
+velocity, ``h_min`` taken as ``min_gap a*``, equal and opposite on the two.  Tangential and
+rotational parts are not included.
 """
 from __future__ import annotations
 

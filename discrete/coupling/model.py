@@ -1,4 +1,4 @@
-"""The coupled DEM-LBM model (spec discrete.md sections 2, 3): one fluid step every ``n_sub``
+"""The coupled DEM-LBM model (docs/coupling.md): one fluid step every ``n_sub``
 DEM steps, hydrodynamic loads averaged over two fluid steps, explicit buoyancy.
 
 :class:`CoupledModel` follows the model protocol of :mod:`discrete.simulation` (``time``,

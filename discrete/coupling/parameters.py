@@ -1,4 +1,4 @@
-"""Parameters of the DEM-LBM coupling (spec discrete.md section 3)."""
+"""Parameters of the DEM-LBM coupling (docs/coupling.md)."""
 from __future__ import annotations
 
 import math
@@ -18,7 +18,7 @@ class CouplingParameters:
     """How the DEM and the LBM are stepped together.
 
     n_sub
-        DEM steps per fluid step (spec default 50); the LBM's ``dt`` must equal
+        DEM steps per fluid step (default 50); the LBM's ``dt`` must equal
         ``n_sub * dt_dem``.
     shrink
         ``SK``: clump member spheres are seen by the fluid with radius ``r - SK dx``
@@ -29,7 +29,8 @@ class CouplingParameters:
         largest allowed: the LBM itself refuses more).
     average
         use the mean of the current and previous fluid steps' force and torque on the DEM
-        (spec section 3; ``False`` only for studies of the averaging itself).
+        (it damps the oscillation of the interstitial fluid; ``False`` only for studies of
+        the averaging itself).
     moving_boundary_impulse
         add to the momentum exchange the momentum of the fluid nodes a grain covers and
         subtract that of the nodes it uncovers (refilled), so fluid + grains conserve
@@ -47,7 +48,7 @@ class CouplingParameters:
         bedload bed without it); the correction changes no momentum
         (:mod:`discrete.lbm.mass`, docs/coupling.md).
     lubrication
-        ``None`` (the default, the spec's coupling) or a
+        ``None`` (the default: no correction) or a
         :class:`~discrete.coupling.lubrication.Lubrication`: add the normal lubrication
         force the lattice does not resolve to every free sphere closer than its cut-off to a
         plane wall or (``Lubrication.pairs``, the default) to another sphere that is not a

@@ -1,9 +1,9 @@
 """Homogenisation: discrete state (spheres, contacts, fluid lattice) -> profile datasets.
 
-Spec ``shared/spec/discrete.md`` section 5, dataset contract ``shared/spec/data.md``;
-formulas and conventions in ``docs/homogenisation.md``.  Inputs are plain arrays (SI), so the
-DEM, the LBM and their coupler can all feed it.  Stresses are tension positive; the dataset
-gives ``tau_s = sigma_xz`` and ``p_p = -sigma_zz`` as the continuum does.
+Formulas and conventions in ``docs/homogenisation.md``; the dataset's variables are those of
+``docs/user-guide.md`` (Datasets), shared with the continuum solvers.  Inputs are plain arrays
+(SI), so the DEM, the LBM and their coupler can all feed it.  Stresses are tension positive;
+the dataset gives ``tau_s = sigma_xz`` and ``p_p = -sigma_zz`` as the continuum does.
 """
 from .accumulator import ProfileAccumulator
 from .bins import Bins, Overlaps, cap_volume, segment_overlaps, sphere_slab_overlaps

@@ -1,4 +1,5 @@
-"""Time averaging of snapshots into the profile dataset of ``shared/spec/data.md``.
+"""Time averaging of snapshots into a profile dataset (the variables of
+``docs/user-guide.md``, Datasets).
 
 :class:`ProfileAccumulator` reduces each snapshot to per-bin sums right away (memory does
 not grow with the number of grains) and builds, over an averaging window:
@@ -164,7 +165,7 @@ class ProfileAccumulator:
                 bed_surface_elevation: float | None = None,
                 history: str | None = None) -> xr.Dataset:
         """The time-averaged profiles over ``window = (t_start, t_end)`` (inclusive; default
-        all snapshots) as a data.md dataset; ``bed_surface_elevation`` overrides the
+        all snapshots) as a profile dataset; ``bed_surface_elevation`` overrides the
         ``phi = phi_m / 2`` definition (for runs without a bed)."""
         p, bins = self.params, self.bins
         lo, hi, snaps = self._select(window)

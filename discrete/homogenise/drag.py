@@ -1,4 +1,4 @@
-"""Layer-wise drag coefficient measured from the fluid force on the grains (spec section 5).
+"""Layer-wise drag coefficient measured from the fluid force on the grains.
 
 The continuum closure (``continuum/closures/drag.py``) writes the drag per unit mixture
 volume as ``f_d = 18 phi (1 - phi) eta F dU / d^2``, i.e. per grain of diameter ``d``

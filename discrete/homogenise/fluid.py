@@ -1,4 +1,4 @@
-"""Fluid profiles from a lattice field (spec ``discrete.md`` section 5): ``u_f`` and ``tau_f``.
+"""Fluid profiles from a lattice field: ``u_f`` and ``tau_f`` (``docs/homogenisation.md``).
 
 Input (:class:`FluidField`): node velocities ``(3, n0, n1, n2)`` [m s-1] in the input axes,
 a fluid mask (True at fluid nodes), the node spacing ``dx`` [m], the position of node

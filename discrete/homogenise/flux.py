@@ -1,4 +1,4 @@
-"""Sediment flux of a snapshot (spec section 5).
+"""Sediment flux of a snapshot.
 
 ``q_s = sum_i V_i u_x,i / (L W)`` [m2 s-1] over the whole domain (``V_i`` the sphere volume,
 ``u_x,i`` the downstream centre velocity, ``L W`` the horizontal area), and the Einstein

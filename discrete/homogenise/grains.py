@@ -1,5 +1,5 @@
 """Grain profiles of one snapshot: ``phi``, momentum-weighted velocity, granular temperature
-and kinetic stress (spec ``discrete.md`` section 5).
+and kinetic stress (``docs/homogenisation.md``).
 
 Every grain ``i`` contributes to bin ``b`` with its *slab fraction*
 ``w_ib = V_ib / V_i`` (``V_ib`` the exact sphere-slab intersection volume,

@@ -1,4 +1,4 @@
-"""Parameters of the homogenisation (spec ``discrete.md`` section 5) and the axis frame.
+"""Parameters of the homogenisation (``docs/homogenisation.md``) and the axis frame.
 
 Everything is SI.  Internally every vector and tensor is expressed in the *flow frame*
 ``(flow, span, normal)``: component 0 along the flow axis, 2 along the bed normal and 1 the
@@ -76,7 +76,7 @@ class HomogenisationParameters:
     flux per unit width is ``sum_i V_i u_x,i / (length * width)``.  ``diameter`` is the
     reference grain diameter (``q*``, default bin width ``d/4``, ``Re_d``).  ``phi_m`` is the
     packing used by the bed-surface definition; ``None`` takes the profile's maximum.
-    ``bin_width`` ``None`` means ``diameter / 4`` (spec section 5).
+    ``bin_width`` ``None`` (the default) means ``diameter / 4``.
     """
 
     diameter: float

@@ -1,4 +1,4 @@
-"""Contact (Love-Weber) and fluid-traction stresses per bin (spec ``discrete.md`` section 5).
+"""Contact (Love-Weber) and fluid-traction stresses per bin (``docs/homogenisation.md``).
 
 Sign convention: **tension positive** (Cauchy), as the continuum's ``tau_s`` (the shear
 stress ``sigma_xz`` transmitted downward, ``d tau_s/dz = -phi rho_s g_x + f_d``) and

@@ -1,4 +1,4 @@
-"""Bed surface of a ``phi`` profile (spec section 5; same definition as the continuum's).
+"""Bed surface of a ``phi`` profile (the same definition as the continuum's).
 
 ``bed_surface`` is the elevation where ``phi`` falls to ``phi_m / 2``: going up from the bin
 of largest ``phi``, the first bin centre with ``phi < phi_m / 2`` and the one below it are

@@ -1,4 +1,4 @@
-"""D3Q19 lattice Boltzmann fluid engine (spec discrete.md sections 2 and 4).
+"""D3Q19 lattice Boltzmann fluid engine (docs/lbm.md).
 
 ``LBMParameters`` + ``LBMModel`` (driven by :class:`discrete.simulation.Simulation`), plane
 walls (:class:`Wall`), moving spheres (``LBMModel.set_spheres``), SI <-> lattice units

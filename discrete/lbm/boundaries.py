@@ -1,5 +1,5 @@
 """Plane walls: half-way bounce-back (no-slip, moving), specular (free-slip) and the
-Navier-slip wall function of spec section 4.
+Navier-slip wall function for under-resolved walls (docs/lbm.md).
 
 A walled axis gets one solid layer of nodes on each side; the wall plane lies half-way
 between that layer and the first fluid node.  Before each stream-collide step the wall writes
@@ -35,8 +35,9 @@ class Wall:
     """A plane wall closing ``axis`` (0, 1, 2 for x, y, z) on ``side`` (``low``/``high``).
 
     ``kind``: ``no_slip`` (half-way bounce-back), ``moving`` (bounce-back with the tangential
-    wall ``velocity`` [m s-1]), ``free_slip`` (specular reflection) or ``navier_slip`` (the wall
-    function of spec section 4, for LES whose first node lies above the viscous sublayer).
+    wall ``velocity`` [m s-1]), ``free_slip`` (specular reflection) or ``navier_slip`` (a slip
+    wall function matched to the law of the wall, for LES whose first node lies above the
+    viscous sublayer).
     """
 
     axis: int
@@ -188,7 +189,7 @@ def _tangential_velocity(f, k, layout, nx, ny, nz, axis, gx, gy, gz, out):
 @nb.njit(parallel=True, **JIT)
 def navier_slip_update(f, layout, nx, ny, nz, node1, node2, axis, slip_link, r, nu, csmag2, gx,
                        gy, gz, r_out):
-    """Set the bounce-back fraction ``r_1`` of every Navier-slip link (spec section 4).
+    """Set the bounce-back fraction ``r_1`` of every Navier-slip link.
 
     ``gamma_w = |u_t(node2) - u_t(node1)| / dx`` (the shear between the first two fluid nodes),
     ``tau_w = rho ((C_s dx)^2 gamma_w + nu) gamma_w``, ``u_tau = sqrt(tau_w / rho)``,

@@ -1,6 +1,6 @@
 """Boundary links of moving spheres on the lattice: which fluid node links to which sphere
-along which direction, and the wall distance ``delta`` of each link (spec discrete.md
-section 2).
+along which direction, and the wall distance ``delta`` of each link (interpolated
+bounce-back, Bouzidi et al. 2001).
 
 A link joins a fluid node ``x_f`` to a neighbour ``x_f + c_q`` owned by a sphere.  The links
 are found by one scan over the lattice planes in memory order (so the kernels of

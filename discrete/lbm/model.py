@@ -49,22 +49,23 @@ class LBMParameters:
     """Fluid and grid of an LBM run (SI).
 
     shape: fluid nodes along x, y, z; dx [m]; dt: fluid time step [s]; rho [kg m-3];
-    nu: kinematic viscosity [m2 s-1]; smagorinsky: constant ``C_s`` (0 = no LES; spec default
-    0.27 at dx = 0.5 mm in water); gravity: body acceleration [m s-2] driving the fluid;
-    walls: :class:`~discrete.lbm.boundaries.Wall` planes (an axis without walls is
-    periodic); dtype: ``float64`` or ``float32`` populations; mach_limit: largest allowed
-    ``|u| / c_s``; check_every: steps between the NaN and Mach checks; collision: ``bgk``
-    (one relaxation time) or ``trt`` (two, Ginzburg; the odd moments relax with
-    ``tau_m = 1/2 + magic / (tau - 1/2)``); magic: the TRT parameter (3/16: half-way
-    bounce-back walls and drag independent of the viscosity); streaming: ``aa`` (in place,
-    one array) or ``pull`` (two arrays); both give the same populations to round-off;
-    pressure_reference: ``surrounding`` (the default: each sphere's force relative to its
-    own mean surrounding pressure, whatever the lattice's mean density; the coupler then adds
-    no reference of its own) or ``absolute`` (the plain momentum exchange: the lattice's
-    absolute pressure acts on every link, so a sphere whose surface is partly covered by a
-    contact partner or a wall is pushed towards it; the coupler takes it off at the fixed
-    density 1, which leaves a push of ``(rho_mean - 1) c_s^2`` per covered link once the
-    lattice's mean density has drifted, docs/coupling.md).
+    nu: kinematic viscosity [m2 s-1]; smagorinsky: constant ``C_s`` (0, the default, = no
+    LES; 0.27 for water at dx = 0.5 mm, as calibrated on a narrow flume); gravity: body
+    acceleration [m s-2] driving the fluid; walls: :class:`~discrete.lbm.boundaries.Wall`
+    planes (an axis without walls is periodic); dtype: ``float64`` or ``float32``
+    populations; mach_limit: largest allowed ``|u| / c_s``; check_every: steps between the
+    NaN and Mach checks; collision: ``bgk`` (one relaxation time) or ``trt`` (two, Ginzburg;
+    the odd moments relax with ``tau_m = 1/2 + magic / (tau - 1/2)``); magic: the TRT
+    parameter (3/16: half-way bounce-back walls and drag independent of the viscosity);
+    streaming: ``aa`` (in place, one array) or ``pull`` (two arrays); both give the same
+    populations to round-off; pressure_reference: ``surrounding`` (the default: each
+    sphere's force relative to its own mean surrounding pressure, whatever the lattice's
+    mean density; the coupler then adds no reference of its own) or ``absolute`` (the plain
+    momentum exchange: the lattice's absolute pressure acts on every link, so a sphere whose
+    surface is partly covered by a contact partner or a wall is pushed towards it; the
+    coupler takes it off at the fixed density 1, which leaves a push of
+    ``(rho_mean - 1) c_s^2`` per covered link once the lattice's mean density has drifted,
+    docs/coupling.md).
     """
 
     shape: tuple[int, int, int]
@@ -406,8 +407,8 @@ class LBMModel:
         """First moment of the fluid traction on each sphere during the last fluid step,
         ``M_jk = oint (sigma.n)_j r n_k dA`` [N m] from the link forces and their lever arms
         (shape (n, 3, 3)): ``3 M / (4 pi r^3)`` is the fluid-traction stress of the grain
-        (spec section 5), relative to the lattice's reference pressure ``rho c_s^2`` (each
-        link's force at the rest state is taken off before its moment is summed); the skew
+        (docs/homogenisation.md), relative to the lattice's reference pressure ``rho c_s^2``
+        (each link's force at the rest state is taken off before its moment is summed); the skew
         part equals the torque up to that reference part's (round-off on a closed surface).
         NaN after a step run with :attr:`traction_moments` off."""
         return self.sphere_moment_lattice * (self.units.force * self.units.dx)

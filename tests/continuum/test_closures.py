@@ -1,4 +1,4 @@
-"""Closure limits and hand-computed values (spec continuum.md 3.1-3.4)."""
+"""Closure limits and hand-computed values: flow rule, turbulence, drift and drag."""
 import math
 
 import numpy as np
@@ -28,7 +28,7 @@ def test_finite_in_the_limits(name):
 
 
 def test_beetstra_hand_values():
-    # phi = 0.3, Re = 10, computed by hand from the formula of spec 3.4:
+    # phi = 0.3, Re = 10, computed by hand from the F_2 formula of Beetstra et al. (2007):
     # 10*0.3/0.49 + 0.49*(1 + 1.5 sqrt(0.3)) = 7.01504; inertial part
     # 0.413*10/(24*0.49) * (1/0.7 + 0.63 + 8.4*10^-0.343) / (1 + 10^0.9 * 10^-1.1) = 1.26432
     assert get_drag_law("F_2")(0.3, 10.0) == pytest.approx(8.27936, rel=1e-5)

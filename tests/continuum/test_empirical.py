@@ -1,4 +1,4 @@
-"""Empirical relations, settling velocity, dimensionless groups (spec continuum.md 1-2)."""
+"""Empirical relations, settling velocity, dimensionless groups."""
 import math
 
 import numpy as np
@@ -9,7 +9,7 @@ from continuum.empirical import (BEDLOAD_RELATIONS, bedload, corey_shape_factor,
                                  fit_master_curve, friction_ratio, settling_velocity,
                                  shape_corrected_bedload, shape_drag_ratio)
 
-HAND = {  # q* at tau* = 0.1, by hand from the table of spec section 2
+HAND = {  # q* at tau* = 0.1, by hand from the published formulas
     "meyer_peter_mueller": 8 * (0.1 - 0.047) ** 1.5,
     "ashida_michiue": 17 * (0.1 - 0.05) * (math.sqrt(0.1) - math.sqrt(0.05)),
     "engelund_fredsoe": 18.74 * (0.1 - 0.05) * (math.sqrt(0.1) - 0.7 * math.sqrt(0.05)),

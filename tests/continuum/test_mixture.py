@@ -1,5 +1,5 @@
 """The wide wall-free two-phase solver: solution structure, invariants, branch, convergence,
-dataset contract (spec continuum.md 3.5, data.md)."""
+dataset variables (docs/model.md, docs/user-guide.md)."""
 import numpy as np
 import pytest
 import xarray as xr
@@ -201,7 +201,7 @@ def test_sweep_on_a_real_dask_cluster():
 
 
 def test_coupled_ngf_mode_creeps_and_keeps_invariants():
-    """Coupled mode (spec 3.6): the dense bed follows the NGF flow rule; the bed creeps with
+    """Coupled mode (docs/ngf.md): the dense bed follows the NGF flow rule; the bed creeps with
     an exponentially decaying u_s, the fluidity is zero at the base, and the solve keeps the
     invariants of the local solve."""
     problem = WideWallFree(resolution=RES, flow_rule="ngf")

@@ -1,4 +1,4 @@
-"""NGF creep solver (issue 3): closed forms, local limit, transient, bad input, and the
+"""NGF creep solver: closed forms, local limit, transient, bad input, and the
 standalone creep mode on a two-phase forcing profile."""
 import numpy as np
 import pytest
@@ -42,7 +42,7 @@ def test_closed_form_decay_length_second_order(mu):
     assert np.all((orders > 1.9) & (orders < 2.1)), orders
 
 
-def test_closed_form_is_the_spec_formula():
+def test_closed_form_is_the_decay_length_formula():
     rule, ngf = FlowRule(), NGFParameters()
     mu = 0.2
     expected = ngf.A * D / np.sqrt((rule.mu_2 - rule.mu_1) * (rule.mu_1 - mu) / (rule.mu_2 - mu))

@@ -7,9 +7,10 @@ step plus ``n_sub`` DEM steps) and its split between the phases of
 impulses; fluid: the LBM step including the boundary links of the spheres; forces:
 averaging and loading the DEM; dem: the ``n_sub`` DEM steps), beside the fluid-only step of
 the same lattice (same walls and collision, no grains), measured in the same run,
-interleaved; the coupled steps are those between samples (no traction-moment sums).  Target (issue 6): coupled step at most 1.5 x the fluid-only step.  The last
-lines project the wall time of the full preset (30 s simulated) from a few coupled steps of
-its real lattice and grain count (skipped with ``--quick``).
+interleaved; the coupled steps are those between samples (no traction-moment sums).  Target:
+a coupled step at most 1.5 x the fluid-only step.  The last lines project the wall time of
+the full preset (30 s simulated) from a few coupled steps of its real lattice and grain count
+(skipped with ``--quick``).
 """
 from __future__ import annotations
 

@@ -1,13 +1,14 @@
 """DEM throughput against LAMMPS: ``python -m validation.benchmarks.dem [--quick]``.
 
-Particle-timesteps per second on the issue's settled bed (2884 grains, d = 5 mm, 24 d x 8 d
-periodic, flat frictional floor) and on that bed tiled seven times across (20188 grains):
-grainflow with 1 and 2 numba threads, LAMMPS ``gran/hooke/history`` serial (1 rank, 1 thread)
-and on 2 MPI ranks, with the same contact law, skin (0.1 d), time step (5 us), start state
-and number of steps.  Each figure is the median of several repeats, run interleaved (the
-machine is shared); the ratios are printed for the medians and for the best runs (the ones
-least disturbed by other jobs).  grainflow's first-call compile time is kept out and reported apart.
-The last line is the headline: grainflow (1 thread) / LAMMPS serial on the 2884-grain bed.
+Particle-timesteps per second on the wide wall-free case's settled bed (2884 grains,
+d = 5 mm, 24 d x 8 d periodic, flat frictional floor) and on that bed tiled seven times
+across (20188 grains): grainflow with 1 and 2 numba threads, LAMMPS ``gran/hooke/history``
+serial (1 rank, 1 thread) and on 2 MPI ranks, with the same contact law, skin (0.1 d), time
+step (5 us), start state and number of steps.  Each figure is the median of several repeats,
+run interleaved (other jobs may share the machine); the ratios are printed for the medians
+and for the best runs (the ones least disturbed by other jobs).  grainflow's first-call
+compile time is kept out and reported apart.  The last line is the headline: grainflow
+(1 thread) / LAMMPS serial on the 2884-grain bed.
 """
 from __future__ import annotations
 

@@ -5,7 +5,7 @@ For each run (a dataset written by :func:`validation.cases.wwf_bedload.run`) it 
 lattice, domain and grain count, the window-mean ``q*`` with its batch-means standard error
 (:func:`~discrete.homogenise.series.batch_means_error`), and the relative difference
 from the first run with the standard error of that difference (the two errors combined as
-independent).  The acceptance asks for a difference under 20 %; whether a measured
+independent).  The target is a difference under 20 %; whether a measured
 difference is resolved at all is told by its error.  ``U_b`` is the window mean of the bulk
 velocity over the bed (``u_f_bulk``) and ``drift`` its half-window difference: a flow whose
 bulk still decelerates (or accelerates) over the window is not steady yet, whatever ``q*``

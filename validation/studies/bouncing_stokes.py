@@ -14,10 +14,11 @@ several times), which is not the experiments' situation.
 Each run reports the largest rising speed after contact and the rising speed after the
 lattice's acoustic transient (:func:`validation.cases.bouncing.rising_speed_after_transient`),
 both over the impact speed and the contact law's dry restitution, with ``exp(-35/St)``
-(Legendre et al. 2005 as cited in the brief; not confirmed here) beside them.  Defaults:
-the case's presets: TRT with the lubrication correction (the spec's BGK closes the last
-one-node gap) and a contact of three acoustic crossing times (docs/coupling.md).  The impact speed comes out a little below ``speed`` (the floor slows
-the sphere in its last fraction of a diameter); the measured St is reported.
+(Legendre et al. 2005, as cited at second hand; not checked against the paper) beside them.
+Defaults: the case's presets: TRT with the lubrication correction (with BGK the lattice
+closes the last one-node gap) and a contact of three acoustic crossing times
+(docs/coupling.md).  The impact speed comes out a little below ``speed`` (the floor slows the
+sphere in its last fraction of a diameter); the measured St is reported.
 """
 from __future__ import annotations
 

@@ -74,14 +74,15 @@ def test_tiny_rebound_after_the_transient_is_within_the_published_band(tiny):
 
 
 def test_tiny_presets_and_the_contact_of_three_acoustic_times(tiny):
-    # TRT with the lubrication correction (the spec's BGK closes the one-node gap under the
-    # sphere, docs/coupling.md); the contact lasts 3 lattice acoustic times d / c_s
+    # TRT with the lubrication correction (with BGK the lattice closes the one-node gap under
+    # the sphere, docs/coupling.md); the contact lasts 3 lattice acoustic times d / c_s
     assert tiny.attrs["collision"] == "trt" and tiny.attrs["lubrication"] == 1
     assert abs(tiny.attrs["contact_over_acoustic_time"] - 3.0) < 0.01
     c = bouncing.compare(tiny)
     assert c["rebounded"] == 1 and 0.5 < c["e_wet_after_transient_over_e_dry"] < 0.95, c
     # once the contact outlasts the acoustic time the rebound no longer depends on it
-    # (with 0.1 t_a it was 0.66: the lattice fluid took the added mass's momentum afterwards)
+    # (with 0.1 t_a the ratio is 0.66: the lattice fluid takes the added mass's momentum
+    # afterwards)
     longer = bouncing.compare(bouncing.run("tiny", contact_acoustic=6.0))
     assert abs(longer["e_wet_after_transient_over_e_dry"]
                - c["e_wet_after_transient_over_e_dry"]) < 0.03, (longer, c)

@@ -1,5 +1,5 @@
 """CoupledModel: force averaging, clump mapping with SK, buoyancy, momentum conservation,
-guards and restart identity (spec discrete.md sections 2, 3)."""
+guards and restart identity (docs/coupling.md)."""
 import numpy as np
 import pytest
 

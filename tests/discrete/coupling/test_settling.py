@@ -60,7 +60,7 @@ def test_reference_velocities_are_the_papers_two_kinds():
 
 @pytest.mark.slow
 def test_compact_terminal_velocity_matches_the_experiment():
-    """Acceptance (issue 6): compact preset (d/dx = 8, the published box), terminal
+    """Acceptance: compact preset (d/dx = 8, the published box), terminal
     velocity within 5 % of the experiment's measured maximum (ten Cate E1, Table 2)."""
     ds = settling.run("compact")
     c = settling.compare(ds)

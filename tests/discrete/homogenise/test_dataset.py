@@ -1,4 +1,4 @@
-"""Bed surface, q*, drag coefficient recovery, the accumulator and the data.md dataset."""
+"""Bed surface, q*, drag coefficient recovery, the accumulator and its profile dataset."""
 import numpy as np
 import pytest
 import xarray as xr

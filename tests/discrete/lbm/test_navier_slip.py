@@ -1,4 +1,4 @@
-"""The Navier-slip wall function (spec section 4) and the turbulent-channel case (tiny)."""
+"""The Navier-slip wall function (docs/lbm.md) and the turbulent-channel case (tiny)."""
 import numpy as np
 import pytest
 

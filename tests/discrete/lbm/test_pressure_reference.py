@@ -1,7 +1,7 @@
 """The hydrodynamic force on a sphere at rest in fluid at rest must vanish, also when a wall
 covers part of its surface: with ``pressure_reference="surrounding"`` it does; the plain
-momentum exchange (``"absolute"``, the default until the fifth session) lets the lattice's absolute pressure
-push the sphere towards the wall (docs/coupling.md)."""
+momentum exchange (``"absolute"``) lets the lattice's absolute pressure push the sphere
+towards the wall (docs/coupling.md)."""
 import numpy as np
 import pytest
 

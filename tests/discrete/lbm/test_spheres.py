@@ -162,7 +162,7 @@ def _sphere_in_shear(d_nodes, box, tau=0.8, U=0.02, collision="trt"):
 
 
 def test_traction_moment_of_a_sphere_in_shear_matches_stokes():
-    """Spec section 5: the fluid-traction stress 3 M / (4 pi a^3) of a fixed sphere in simple
+    """The fluid-traction stress 3 M / (4 pi a^3) of a fixed sphere in simple
     shear u = gamma z e_x is the Stokes stresslet (20/3) pi mu a^3 E plus the couple
     8 pi mu a^3 Omega: M_xz = (16/3) pi mu a^3 gamma, M_zx = (4/3) pi mu a^3 gamma; the skew
     part is the torque (identity).  Measured (TRT, tau = 0.8): -6.9 % for both at d = 8 dx in
