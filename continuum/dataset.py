@@ -1,4 +1,4 @@
-"""The dataset contract of ``shared/spec/data.md``: CF attributes, provenance, atomic writes.
+"""The dataset conventions: CF attributes, provenance, atomic writes (docs/user-guide.md).
 
 Every solver in grainflow returns an :class:`xarray.Dataset` finished by
 :func:`finish_dataset` and written with :func:`write_dataset`, so that profiles from any
@@ -12,14 +12,14 @@ import os
 import sys
 import tempfile
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Callable, Mapping
 
 import numpy as np
 import xarray as xr
 
 from continuum import __version__
 
-#: units and long names of the shared variable names (data.md tables)
+#: units and long names of the shared variable names (docs/user-guide.md, "Datasets")
 VARIABLES: dict[str, tuple[str, str]] = {
     "z": ("m", "bed-normal elevation above the fixed base"),
     "z_rel": ("m", "elevation relative to the bed surface"),
@@ -54,6 +54,27 @@ VARIABLES: dict[str, tuple[str, str]] = {
     "diameter": ("m", "grain diameter"),
     "galileo": ("1", "Galileo number"),
     "q_s": ("m2 s-1", "volumetric sediment flux per unit width"),
+    # scalars of a transport curve (one value per case)
+    "case": ("1", "case index of the sweep"),
+    "requested_tau_star": ("1", "Shields number asked for (tau_star is the one solved)"),
+    "residual_solid_momentum": ("1", "solid momentum residual integrated over the column, "
+                                "relative to the bed shear stress"),
+    "residual_fluid_momentum": ("1", "fluid momentum residual integrated over the column, "
+                                "relative to the bed shear stress"),
+    "inventory_error": ("1", "relative error of the sediment inventory of the solution"),
+    "total_stress_error": ("1", "largest departure of the total shear stress from the "
+                           "weight above, relative to the bed shear stress"),
+    "newton_iterations": ("1", "Newton iterations of the final solve"),
+    "march_steps": ("1", "pseudo-time steps of the march from rest"),
+    "wall_time": ("s", "wall-clock time of the solve"),
+    "creep_decay_length": ("1", "decay length of u_s below the bed surface, in grain "
+                           "diameters (NaN where the bed does not creep)"),
+    "static_bed_thickness": ("1", "thickness of the static bed above the fixed base, in "
+                             "grain diameters"),
+    "valid": ("1", "1 if the solution is inside the model's range, 0 if not "
+              "(validity_reason says why)"),
+    "validity_reason": ("1", "why the solution is outside the model's range (empty if valid)"),
+    "error": ("1", "solver error message (empty if the solve converged)"),
 }
 
 
@@ -99,7 +120,8 @@ def _attr_value(value: Any) -> Any:
 
 def finish_dataset(ds: xr.Dataset, *, title: str, model: str, history: str | None = None,
                    attrs: Mapping[str, Any] | None = None) -> xr.Dataset:
-    """Add the global attributes of data.md and the CF variable attributes."""
+    """Add the global attributes (conventions, title, source, history, model and the run's
+    parameters) and the CF variable attributes."""
     now = _dt.datetime.now(_dt.timezone.utc).replace(microsecond=0).isoformat()
     call = history if history is not None else " ".join(Path(a).name if i == 0 else a
                                                         for i, a in enumerate(sys.argv))
@@ -115,42 +137,69 @@ def finish_dataset(ds: xr.Dataset, *, title: str, model: str, history: str | Non
     return set_cf_attrs(ds)
 
 
-def write_dataset(ds: xr.Dataset, path: str | os.PathLike, *, overwrite: bool = False) -> Path:
-    """Write ``ds`` to netCDF4 atomically (temporary file in the same folder, then rename).
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def atomic_write(path: str | os.PathLike, write: Callable[[str], Any], *,
+                 overwrite: bool = False, kind: str = "output file") -> Path:
+    """Write ``path`` atomically: ``write(tmp)`` fills a temporary file in the same folder,
+    which then replaces ``path``.  The file gets the permissions a plain ``open`` would give
+    (``0666`` less the umask), not the ``0600`` of a temporary file.
 
     Raises :class:`FileExistsError` if ``path`` exists and ``overwrite`` is false.
     """
     path = Path(path)
     if path.exists() and not overwrite:
-        raise FileExistsError(f"output file {str(path)!r} exists; pass overwrite=True "
+        raise FileExistsError(f"{kind} {str(path)!r} exists; pass overwrite=True "
                               "(--overwrite on the command line) to replace it")
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=f".tmp{path.suffix}",
+                               dir=path.parent)
     os.close(fd)
     try:
-        ds.to_netcdf(tmp, format="NETCDF4", engine="netcdf4")
+        write(tmp)
+        os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
             os.remove(tmp)
         raise
+    return path
+
+
+def write_dataset(ds: xr.Dataset, path: str | os.PathLike, *, overwrite: bool = False) -> Path:
+    """Write ``ds`` to netCDF4 atomically (:func:`atomic_write`).
+
+    Raises :class:`FileExistsError` if ``path`` exists and ``overwrite`` is false.
+    """
+    return atomic_write(path, lambda tmp: ds.to_netcdf(tmp, format="NETCDF4", engine="netcdf4"),
+                        overwrite=overwrite)
+
+
+#: image suffixes a plot may be written as (matplotlib's formats)
+PLOT_SUFFIXES = (".png", ".pdf", ".svg", ".jpg", ".jpeg", ".eps", ".ps", ".tif", ".tiff",
+                 ".webp")
+
+
+def check_plot_path(path: str | os.PathLike, name: str = "plot") -> Path:
+    """``path`` as a :class:`~pathlib.Path` if its suffix is a known image format, else
+    ``InputError`` naming ``name``."""
+    from continuum.errors import InputError
+    path = Path(path)
+    if path.suffix.lower() not in PLOT_SUFFIXES:
+        raise InputError(f"{name} = {str(path)!r}: the file name must end in one of "
+                         f"{', '.join(PLOT_SUFFIXES)}")
     return path
 
 
 def atomic_savefig(fig, path: str | os.PathLike, *, overwrite: bool = False, dpi: int = 120) -> Path:
-    """Save a matplotlib figure atomically (same rules as :func:`write_dataset`)."""
-    path = Path(path)
-    if path.exists() and not overwrite:
-        raise FileExistsError(f"plot file {str(path)!r} exists; pass overwrite=True "
-                              "(--overwrite on the command line) to replace it")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=path.parent)
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-        raise
-    return path
+    """Save a matplotlib figure atomically (same rules as :func:`write_dataset`); the format
+    follows the suffix of ``path`` (:data:`PLOT_SUFFIXES`)."""
+    path = check_plot_path(path)
+    fmt = path.suffix.lower().lstrip(".")
+    return atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=dpi, bbox_inches="tight",
+                                                      format=fmt),
+                        overwrite=overwrite, kind="plot file")

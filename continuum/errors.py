@@ -21,3 +21,16 @@ class ConvergenceError(RuntimeError):
         super().__init__(f"{message} (residual history, last {min(len(hist), 6)}: [{tail}])")
         self.residual_history = hist
         self.diagnostics = diagnostics
+
+
+class InputError(ValueError):
+    """Bad input from the user (a parameter, a config file, an input file).
+
+    The message is one line naming the parameter, its value and what is allowed; the command
+    line prints it as ``grainflow: error: MESSAGE`` and exits with status 2.
+    """
+
+
+class OutputError(RuntimeError):
+    """Writing an output failed after the work was done; the message says which outputs were
+    written and which were not."""

@@ -3,7 +3,33 @@ from __future__ import annotations
 
 import argparse
 
-from continuum.cli import command_history, output_paths
+from continuum.cli import _build, command_history, output_paths, renamed, write_outputs
+from continuum.errors import InputError
+
+#: NGF and creep-profile names of the options
+_NAMES = {"A": "--A", "I_0": "--I0", "top": "--top", "fluidity_top": "--fluidity-top",
+          "resolution": "--resolution"}
+
+
+def open_forcing(path: str):
+    """The forcing dataset at ``path``, loaded; ``InputError`` if it is missing or not a
+    netCDF profile dataset."""
+    import xarray as xr
+    from pathlib import Path
+    if not Path(path).is_file():
+        raise InputError(f"--forcing = {path!r}: no such file")
+    try:
+        with xr.open_dataset(path) as forcing:
+            forcing.load()
+    except Exception as exc:
+        raise InputError(f"--forcing = {path!r}: not a netCDF dataset that can be read "
+                         f"({type(exc).__name__})") from None
+    missing = [v for v in ("phi", "drag_force") if v not in forcing]
+    if missing or "z" not in forcing.coords:
+        raise InputError(f"--forcing = {path!r}: a profile dataset needs the variables phi and "
+                         f"drag_force on z (missing: {', '.join(missing or ['z'])}); write one "
+                         "with 'grainflow profile'")
+    return forcing
 
 
 def register(subparsers) -> dict[str, argparse.ArgumentParser]:
@@ -15,7 +41,8 @@ def register(subparsers) -> dict[str, argparse.ArgumentParser]:
                     "the top, and write the creep profile (fluidity, shear_rate, mu, u_s, p_p, "
                     "tau_s) with the fitted exponential decay length and a PNG of u_s.")
     cr.add_argument("--forcing", required=True, metavar="FILE.nc",
-                    help="profile dataset with phi and drag_force on z (data.md names)")
+                    help="profile dataset with phi and drag_force on z (a 'grainflow profile' "
+                         "output or a homogenised discrete run)")
     cr.add_argument("--top", type=float, default=None, metavar="Z",
                     help="top of the NGF column, elevation above the fixed base [m] "
                          "(default: the forcing's bed_surface)")
@@ -35,29 +62,19 @@ def register(subparsers) -> dict[str, argparse.ArgumentParser]:
 
 
 def run_creep(args) -> int:
-    import dataclasses
-
-    import xarray as xr
-
     from continuum.closures.fluidity import NGFParameters
-    from continuum.dataset import write_dataset
     from continuum.ngf.creep import creep_profile
     from continuum.ngf.plot import plot_creep
+    changes = {k: v for k, v in (("A", args.A), ("I_0", args.I0)) if v is not None}
+    ngf = _build(NGFParameters, _NAMES, **changes)
     out, plot = output_paths(args)
-    ngf = NGFParameters()
-    if args.A is not None:
-        ngf = dataclasses.replace(ngf, A=args.A)
-    if args.I0 is not None:
-        ngf = dataclasses.replace(ngf, I_0=args.I0)
-    with xr.open_dataset(args.forcing) as forcing:
-        forcing.load()
+    forcing = open_forcing(args.forcing)
     try:
         ds = creep_profile(forcing, top=args.top, fluidity_top=args.fluidity_top, ngf=ngf,
                            resolution=args.resolution, history=command_history("creep"))
     except ValueError as exc:
-        raise SystemExit(f"grainflow creep: {exc}") from None
-    write_dataset(ds, out, overwrite=args.overwrite)
-    plot_creep(ds, plot, overwrite=args.overwrite)
+        raise renamed(exc, _NAMES) from None
+    write_outputs(ds, out, plot, plot_creep, args.overwrite)
     a = ds.attrs
     d = a["grains_diameter"]
     print(f"NGF column 0 .. {a['top_elevation'] * 1e3:.3f} mm ({a['n_cells']} cells), "

@@ -1,7 +1,7 @@
 """Transport curves: ``q*(tau*)`` of the WWF solver over a sweep of Shields numbers (and
 optionally slopes and grain diameters), run on local processes or on a Dask cluster.
 
-Every case is marched from rest (the steady state connected to rest, spec 3.5) and refined;
+Every case is marched from rest (the steady state connected to rest) and refined;
 cases are independent, and contiguous chunks of them are the units of parallel work.
 """
 from __future__ import annotations
@@ -27,7 +27,7 @@ from continuum.parameters import Channel, Fluid, Grains
 
 SCALARS = ("tau_star", "q_star", "water_depth", "bed_surface", "residual_solid_momentum",
            "residual_fluid_momentum", "inventory_error", "newton_iterations", "march_steps",
-           "wall_time", "creep_decay_length")
+           "wall_time", "creep_decay_length", "static_bed_thickness", "valid")
 
 
 def _solve_chunk(task: dict[str, Any]) -> list[dict[str, Any]]:
@@ -43,6 +43,7 @@ def _solve_chunk(task: dict[str, Any]) -> list[dict[str, Any]]:
         ds = profile_dataset(disc, x, diag, history="")
         row = {k: float(ds.attrs[k]) for k in SCALARS}
         row["requested_tau_star"] = ts
+        row["validity_reason"] = str(ds.attrs["validity_reason"])
         out.append(row)
     return out
 
@@ -67,9 +68,11 @@ def transport_curve(tau_star: Iterable[float], *, grains: Grains | None = None,
     ``client``: a ``distributed.Client``; the chunks are submitted to it instead of local
     processes.  ``processes``: local worker processes (default: the CPU count, at most the
     number of chunks; 1 runs in this process).  ``progress``: a callable ``progress(n_done)``
-    called as cases finish.  Returns the ``case``-dimension dataset of ``data.md``, with
+    called as cases finish.  Returns a dataset on the ``case`` dimension with
     ``q_star_<relation>`` for the five empirical relations when ``relations``.  A case whose
-    solve does not converge is kept with NaN values and its error message in ``error``.
+    solve does not converge is kept with NaN values and its error message in ``error``; a
+    case outside the model's range has ``valid = 0`` and the reason in ``validity_reason``
+    (:func:`continuum.mixture.output.validity`).
     """
     grains, fluid, channel = grains or Grains(), fluid or Fluid(), channel or Channel()
     taus = [float(t) for t in tau_star]
@@ -77,7 +80,7 @@ def transport_curve(tau_star: Iterable[float], *, grains: Grains | None = None,
         raise ValueError("tau_star: give at least one value")
     for t in taus:
         if not (np.isfinite(t) and t > 0):
-            raise ValueError(f"tau_star = {t!r}: must be > 0")
+            raise ValueError(f"tau_star = {t!r}: must be a finite number > 0")
     slope_list = [channel.slope] if slopes is None else [float(s) for s in slopes]
     diam_list = [grains.diameter] if diameters is None else [float(d) for d in diameters]
     workers = processes or os.cpu_count() or 1
@@ -143,11 +146,14 @@ def _curve_dataset(rows, grains, fluid, channel, drag, resolution, relations, hi
                                                       eta=fluid.viscosity, g=channel.gravity)
                                        for d in col("diameter")]))
     ds["error"] = ("case", np.array([r.get("error", "") for r in rows], dtype=object))
+    ds["validity_reason"] = ("case", np.array([r.get("validity_reason", "") for r in rows],
+                                              dtype=object))
     if relations:
         for name, rel in BEDLOAD_RELATIONS.items():
             ds[f"q_star_{name}"] = ("case", rel(np.nan_to_num(tau, nan=0.0)))
     attrs = {"drag": drag, "cells_per_diameter": resolution,
-             "failed_cases": int(sum(1 for r in rows if r.get("error")))}
+             "failed_cases": int(sum(1 for r in rows if r.get("error"))),
+             "invalid_cases": int(sum(1 for r in rows if r.get("valid", 1) == 0))}
     for prefix, obj in (("grains", grains), ("fluid", fluid), ("channel", channel)):
         attrs.update(parameter_attrs(prefix, obj))
     return finish_dataset(ds, title="Bedload transport curve of the two-phase WWF model",

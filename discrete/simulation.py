@@ -19,19 +19,25 @@ The model protocol (duck-typed)::
     model.set_state(state)
 
 Checkpoints are ``.npz`` files written atomically; resuming from one gives results
-bit-identical to an uninterrupted run.
+bit-identical to an uninterrupted run.  A simulation given an ``identity`` (the case, preset
+and every parameter of the run) records it in its checkpoints and refuses to resume from a
+checkpoint of another run (:class:`CheckpointMismatch`, naming what differs); a file that is
+not a checkpoint raises :class:`CheckpointError`.
 """
 from __future__ import annotations
 
+import json
 import os
 import signal
-import tempfile
 import time as _time
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Mapping
 
 import numpy as np
+
+from continuum.dataset import atomic_write
 
 #: most steps a model that can take several at once (``model.advance``) takes per call
 ADVANCE_MAX = 64
@@ -59,27 +65,95 @@ class Callback:
     final: bool = False
 
 
-def save_checkpoint(path: str | os.PathLike, state: dict[str, Any]) -> Path:
-    """Write ``state`` (arrays and scalars) to ``path`` atomically as an uncompressed ``.npz``."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".npz", dir=path.parent)
-    os.close(fd)
-    try:
+class CheckpointError(ValueError):
+    """A checkpoint that is missing, unreadable, not a grainflow checkpoint, or that does not
+    fit the model it is resumed into."""
+
+
+class CheckpointMismatch(CheckpointError):
+    """A checkpoint written by another run (another case, preset or parameter)."""
+
+
+#: the key of the run identity (a JSON text) in a checkpoint
+IDENTITY_KEY = "_run_identity"
+
+
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    return str(value)
+
+
+def canonical_identity(identity: Mapping[str, Any]) -> dict[str, Any]:
+    """``identity`` as JSON would give it back (tuples become lists, paths strings), so that
+    a recorded identity and a new one compare equal when they describe the same run."""
+    return json.loads(json.dumps(dict(identity), sort_keys=True, default=_jsonable))
+
+
+def identity_differences(recorded: Mapping[str, Any], current: Mapping[str, Any]) -> list[str]:
+    """``KEY: A in the checkpoint, B now`` for every key whose value differs."""
+    a, b = canonical_identity(recorded), canonical_identity(current)
+    missing = object()
+    out = []
+    for key in sorted(set(a) | set(b)):
+        va, vb = a.get(key, missing), b.get(key, missing)
+        if va != vb:
+            out.append(f"{key} = {'(absent)' if va is missing else repr(va)} in the "
+                       f"checkpoint, {'(absent)' if vb is missing else repr(vb)} now")
+    return out
+
+
+def save_checkpoint(path: str | os.PathLike, state: dict[str, Any],
+                    identity: Mapping[str, Any] | None = None) -> Path:
+    """Write ``state`` (arrays and scalars) to ``path`` atomically as an uncompressed ``.npz``
+    (with ``identity``, the run's case and parameters, under :data:`IDENTITY_KEY`)."""
+    arrays = {k: np.asarray(v) for k, v in state.items()}
+    if identity is not None:
+        arrays[IDENTITY_KEY] = np.asarray(json.dumps(canonical_identity(identity),
+                                                     sort_keys=True))
+
+    def write(tmp):
         with open(tmp, "wb") as fh:
-            np.savez(fh, **{k: np.asarray(v) for k, v in state.items()})
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-        raise
-    return path
+            np.savez(fh, **arrays)
+
+    return atomic_write(path, write, overwrite=True, kind="checkpoint")
 
 
-def load_checkpoint(path: str | os.PathLike) -> dict[str, Any]:
-    """Read a checkpoint written by :func:`save_checkpoint`; 0-d arrays become scalars."""
-    with np.load(path, allow_pickle=False) as data:
-        return {k: (data[k][()] if data[k].ndim == 0 else data[k].copy()) for k in data.files}
+def load_checkpoint(path: str | os.PathLike,
+                    identity: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """Read a checkpoint written by :func:`save_checkpoint`; 0-d arrays become scalars.
+
+    With ``identity``, the checkpoint must record the same one (:class:`CheckpointMismatch`
+    names the differing keys); a missing or unreadable file raises :class:`CheckpointError`.
+    The identity is not part of the returned state.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise CheckpointError(f"checkpoint {str(path)!r}: no such file")
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            state = {k: (data[k][()] if data[k].ndim == 0 else data[k].copy())
+                     for k in data.files}
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile, AttributeError) as exc:
+        raise CheckpointError(f"checkpoint {str(path)!r}: not a grainflow checkpoint "
+                              f"({type(exc).__name__}: {exc})") from None
+    recorded = state.pop(IDENTITY_KEY, None)
+    if identity is not None:
+        if recorded is None:
+            raise CheckpointMismatch(f"checkpoint {str(path)!r} records no run (case, preset, "
+                                     "parameters); it cannot be checked against this run")
+        try:
+            recorded = json.loads(str(recorded))
+        except json.JSONDecodeError:
+            raise CheckpointError(f"checkpoint {str(path)!r}: its run record is corrupt") \
+                from None
+        diffs = identity_differences(recorded, identity)
+        if diffs:
+            raise CheckpointMismatch(f"checkpoint {str(path)!r} is of another run: "
+                                     f"{'; '.join(diffs)}")
+    return state
 
 
 @dataclass
@@ -93,6 +167,9 @@ class Simulation:
     checkpoint_path
         Where checkpoints go; written every ``checkpoint_every_wall`` seconds of wall time
         and/or every ``checkpoint_every`` iterations, at the end, and on SIGINT/SIGTERM.
+    identity
+        The run's case and parameters (JSON-able values): recorded in every checkpoint and
+        required to match on :meth:`resume`.
     progress
         Show a tqdm progress bar with ETA (on ``stop_time`` or ``stop_iteration``).
     """
@@ -106,6 +183,7 @@ class Simulation:
     checkpoint_every_wall: float | None = None
     progress: bool = False
     callbacks: list[Callback] = field(default_factory=list)
+    identity: Mapping[str, Any] | None = None
     wall_time: float = 0.0
     stop_reason: str = ""
     _stop_request: str = field(default="", repr=False)
@@ -141,13 +219,17 @@ class Simulation:
             raise ValueError("checkpoint_path is not set")
         state = dict(self.model.get_state())
         state["_simulation_wall_time"] = self.wall_time
-        return save_checkpoint(path, state)
+        return save_checkpoint(path, state, identity=self.identity)
 
     def resume(self, path: str | os.PathLike) -> None:
-        """Restore the model (and the wall-time counter) from a checkpoint."""
-        state = load_checkpoint(path)
+        """Restore the model (and the wall-time counter) from a checkpoint of this run."""
+        state = load_checkpoint(path, identity=self.identity)
         self.wall_time = float(state.pop("_simulation_wall_time", 0.0))
-        self.model.set_state(state)
+        try:
+            self.model.set_state(state)
+        except (KeyError, ValueError, IndexError) as exc:
+            raise CheckpointError(f"checkpoint {str(path)!r} does not fit this model "
+                                  f"({type(exc).__name__}: {exc})") from None
 
     # -- the loop ----------------------------------------------------------------------
     def _done(self, wall_start: float) -> str:

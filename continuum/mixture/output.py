@@ -1,4 +1,5 @@
-"""The steady WWF state as an ``xarray.Dataset`` following ``shared/spec/data.md``."""
+"""The steady WWF state as an ``xarray.Dataset`` (variable names: docs/user-guide.md), with the
+model's validity flag."""
 from __future__ import annotations
 
 import numpy as np
@@ -91,6 +92,9 @@ def profile_dataset(disc: Discretisation, x: np.ndarray, diag: Diagnostics, *,
         "march_rejected_steps": diag.march_rejected, "outer_iterations": diag.outer_iterations,
         "wall_time": diag.wall_time,
     }
+    thickness = float(disc.z_faces[disc.n_static]) / d
+    valid, reason = validity(thickness)
+    attrs.update(static_bed_thickness=thickness, valid=int(valid), validity_reason=reason)
     attrs.update(physical_residuals(disc, x))
     for prefix, obj in (("grains", pr.grains), ("fluid", pr.fluid), ("channel", pr.channel),
                         ("rheology", pr.rheology), ("turbulence", pr.turbulence)):
@@ -98,6 +102,28 @@ def profile_dataset(disc: Discretisation, x: np.ndarray, diag: Diagnostics, *,
     return finish_dataset(ds, title="Wide wall-free two-phase bedload steady state",
                           model="grainflow.continuum.mixture (two-phase mu(I_m) mixture, WWF)",
                           history=history, attrs=attrs)
+
+
+#: the least static bed between the fixed base and the mobile layer, in grain diameters, for a
+#: solution to describe bedload over an erodible bed
+MIN_STATIC_BED = 1.0
+
+
+def validity(static_bed_thickness: float) -> tuple[bool, str]:
+    """Whether a steady state is inside the model's range, and why not.
+
+    The WWF column holds a finite inventory of sediment on a fixed no-slip base.  Once the
+    mobile layer reaches to within :data:`MIN_STATIC_BED` grain diameters of the base (the
+    whole bed moving, at high Shields numbers most of it suspended), ``q*`` is set by the
+    inventory (``bed_diameters``) and the base rather than by the flow: the solution is no
+    longer the transport of an erodible bed.
+    """
+    if static_bed_thickness < MIN_STATIC_BED:
+        return False, (f"the static bed is {static_bed_thickness:.2g} d thick (less than "
+                       f"{MIN_STATIC_BED:g} d): the mobile layer reaches the fixed base, so q* "
+                       "is limited by the sediment inventory, not by the flow; give a deeper "
+                       "bed (bed_diameters, --bed) or a lower Shields number")
+    return True, ""
 
 
 #: relative slip |u_s - u_f| / u_f below which the two velocities count as merged

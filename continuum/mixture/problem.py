@@ -106,6 +106,6 @@ class WideWallFree:
 
     def check_shields(self, tau_star: float) -> None:
         if not (math.isfinite(tau_star) and tau_star > 0):
-            raise ValueError(f"tau_star = {tau_star!r}: must be > 0")
+            raise ValueError(f"tau_star = {tau_star!r}: must be a finite number > 0")
         self.check_depth(self.depth_for_shields(tau_star),
                          name=f"water depth implied by tau_star = {tau_star!r}")

@@ -11,11 +11,9 @@ from validation.cli import main
 
 
 def test_every_subcommand_has_help(capsys):
-    for cmd in ([], ["transport"], ["profile"]):
-        with pytest.raises(SystemExit) as exc:
-            main(cmd + ["--help"])
-        assert exc.value.code == 0
-    assert "transport" in capsys.readouterr().out
+    for cmd in ([], ["transport"], ["profile"], ["creep"], ["validate"]):
+        assert main(cmd + ["--help"]) == 0
+        assert "--config" in capsys.readouterr().out or not cmd
 
 
 def test_tau_star_parsing():
@@ -37,15 +35,25 @@ def test_transport_from_toml_writes_dataset_and_plot(tmp_path, capsys):
     assert "q_star_meyer_peter_mueller" in ds and ds.attrs["Conventions"] == "CF-1.10"
     ds.close()
     assert (tmp_path / "t.png").stat().st_size > 1000
-    with pytest.raises(SystemExit, match="--overwrite"):
-        main(["transport", "--config", str(cfg), "-o", str(out)])
+    capsys.readouterr()
+    assert main(["transport", "--config", str(cfg), "-o", str(out)]) == 2
+    assert "--overwrite" in capsys.readouterr().err
 
 
-def test_unknown_config_key_is_named(tmp_path):
+def test_config_supplies_a_required_option(tmp_path, capsys):
+    cfg = tmp_path / "p.toml"
+    cfg.write_text('[profile]\ntau-star = 0.085\nresolution = 5\n')
+    out = tmp_path / "p.nc"
+    assert main(["profile", "--config", str(cfg), "-o", str(out)]) == 0
+    with xr.open_dataset(out) as ds:
+        assert ds.attrs["tau_star"] == pytest.approx(0.085, rel=1e-3)
+
+
+def test_unknown_config_key_is_named(tmp_path, capsys):
     cfg = tmp_path / "bad.toml"
     cfg.write_text("slop = 0.02\n")
-    with pytest.raises(SystemExit, match="unknown key 'slop'"):
-        main(["profile", "--config", str(cfg), "--tau-star", "0.1"])
+    assert main(["profile", "--config", str(cfg), "--tau-star", "0.1"]) == 2
+    assert "unknown key 'slop'" in capsys.readouterr().err
 
 
 def test_entry_point_installed():

@@ -238,5 +238,6 @@ def test_creep_command_line(forcing, tmp_path, capsys):
         assert ds.attrs["fluidity_top"] == 2.0 and ds["fluidity"].values[-1] < 2.0
         assert ds.attrs["top_elevation"] == pytest.approx(top)
     assert (tmp_path / "creep.png").stat().st_size > 1000
-    with pytest.raises(SystemExit, match="--overwrite"):
-        main(args)
+    capsys.readouterr()
+    assert main(args) == 2
+    assert "--overwrite" in capsys.readouterr().err

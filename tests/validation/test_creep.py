@@ -1,4 +1,4 @@
-"""Creep case (spec discrete.md section 6, "creep"): the NGF solver forced by a run's fluid
+"""Creep case: the NGF solver forced by a run's fluid
 forcing against the run's creep profile.  A synthetic run whose grains creep exactly as the
 NGF predicts must compare well, and one whose creep decays twice as fast must not; the
 creep window stops at the noise level.  The tiny WWF run goes through the whole chain in

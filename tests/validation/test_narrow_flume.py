@@ -1,4 +1,4 @@
-"""Narrow flume (issue 6): the tiny run between frictional, Navier-slip side walls, its
+"""Narrow flume: the tiny run between frictional, Navier-slip side walls, its
 comparison with the empirical relations and its intermittency."""
 import numpy as np
 import pytest

@@ -1,4 +1,4 @@
-"""Wide wall-free bedload case (issue 6): the tiny coupled DEM-LBM run, its dataset, gross
+"""Wide wall-free bedload case: the tiny coupled DEM-LBM run, its dataset, gross
 physics, the comparison with the continuum, restart identity and parameter checks.
 
 The tiny run (183 grains, d/dx = 4, 0.04 s of flow) is made once per module (about 30-40 s
@@ -168,7 +168,7 @@ def test_reference_speed_sets_the_fluid_step(bed):
 
 
 def test_les_filter_is_a_fixed_length_unless_c_s_is_given(bed):
-    """C_s dx = 0.27 x 0.5 mm at every resolution by default (spec section 2); an explicit
+    """C_s dx = 0.27 x 0.5 mm at every resolution by default (the flume calibration); an explicit
     ``smagorinsky`` fixes C_s; both are recorded; a length not below dx is refused."""
     a = W.build("tiny", bed=bed).case
     b = W.build("tiny", bed=bed, d_over_dx=5).case

@@ -54,9 +54,9 @@ def test_tiled_flow_carries_on_as_the_source(source):
     same way (a 1 x 1 tiling) to round-off; and that restart *is* the source continued over
     the same steps, to round-off: the contact histories are carried over pair by pair and so
     is the grains' last mapping on the lattice (the first step's cover/uncover impulse; it
-    made 0.2-0.7 % of the flow's change here).  (With the histories zeroed, as before the
-    eleventh session, the bed's velocity drifted from the continued source's by 3-8 % of the
-    flow's own change over these steps, depending on the bed.)"""
+    made 0.2-0.7 % of the flow's change here).  (With the histories zeroed, the bed's velocity
+    drifts from the continued source's by 3-8 % of the flow's own change over these steps,
+    depending on the bed.)"""
     st = load_checkpoint(source)
     src = W.build("tiny", bed={"x": st["run_setup_x"], "radius": st["run_setup_radius"],
                                "pour_time": 0.0, "pour_wall_time": 0.0})

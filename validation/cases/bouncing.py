@@ -1,7 +1,7 @@
 """Single steel sphere falling through a liquid onto a flat no-slip floor and rebounding
-(spec discrete.md section 6, "single sphere bouncing").
+(Gondret, Lance & Petit 2002; Joseph et al. 2001).
 
-Conditions (spec table): liquid ``rho_f = 1203 kg m-3``, ``eta = 0.0502 Pa s``; steel sphere
+Conditions (as in the experiments): liquid ``rho_f = 1203 kg m-3``, ``eta = 0.0502 Pa s``; steel sphere
 ``rho_s = 7780 kg m-3``, ``d = 9.5 mm``; target impact Stokes number
 ``St = rho_s u_i d / (9 eta)`` about 65, i.e. ``u_i = 65 * 9 eta / (rho_s d) = 0.397 m s-1``.
 
@@ -30,7 +30,7 @@ the two times in the liquid: sound crosses the sphere in about 5 us and a Hertz 
 steel on glass at 0.3 m/s lasts about 55 us (``2.87 (m^2 / (R E*^2 v))^(1/5)``, ``E*`` =
 55 GPa), so the liquid's added mass reverses with the sphere
 during the contact and gives its energy back elastically.  The lattice's sound is some 65
-times slower; with a contact shorter than ``t_a`` (until the fifteenth session 0.8 of a
+times slower; with a contact shorter than ``t_a`` (for example 0.8 of a
 fluid step) the sphere leaves at ``e_dry`` alone and then hands the momentum of its added
 mass to the reversing lattice fluid, inelastically, a loss the liquid does not have
 (docs/coupling.md: 0.66 of ``e_dry`` with the short contact against 0.82-0.83 with 3-6
@@ -75,7 +75,7 @@ What the model has.  The presets run TRT (``collision="trt"``, magic parameter 3
 the lubrication correction (``lubrication=True``): TRT's bounce-back walls sit half-way for
 every ``tau``, so the one-node gap under the sphere conducts the squeezed-out fluid, and
 :mod:`discrete.coupling.lubrication` adds the squeeze-film force the lattice misses below
-``2/3 dx`` (none in contact).  The spec's LBM (BGK, no correction) is one override away
+``2/3 dx`` (none in contact).  The plain LBM (BGK, no correction) is one override away
 (``collision="bgk", lubrication=False``) and fails this case: at ``tau`` about 0.501 BGK's
 bounce-back slip law (Ginzburg 2008, ``Lambda = (tau - 1/2)^2``) closes a one-node channel,
 the fluid trapped under the sphere is compressed, and the approach is over-resisted
@@ -88,7 +88,7 @@ order-of-times argument above.
 Pass/fail.  The case passes if the sphere rebounds by more than 1 % of ``d`` and the
 rebound after the acoustic transient, ``e_wet_after_transient / e_dry``, lies within 0.2
 of ``exp(-35/St)`` (``e_after_transient_minus_legendre_exp35_unconfirmed``).  **It fails
-today**: tiny 0.824 and compact 0.848 at St 60 against 0.559 (fifteenth session), close to
+today**: tiny 0.824 and compact 0.848 at St 60 against 0.559, close to
 what the lubrication integral alone leaves, ``1 - 2 ln(h_c/h_min)/St`` = 0.83; the model
 loses less to the liquid than the experiments do.  With the liquid's viscosity varied at
 about the same impact speed (:mod:`validation.studies.bouncing_stokes`) the bounce falls
@@ -366,7 +366,7 @@ def run(preset: str = "tiny", **overrides) -> xr.Dataset:
 
 def _lubrication_text(lub) -> str:
     if lub is None:
-        return "none (spec LBM)"
+        return "none (plain LBM)"
     return (f"normal sphere-wall squeeze force, cut-off {lub.cutoff:g} dx, h_min "
             f"{lub.min_gap:g} a, none in contact (discrete.coupling.lubrication)")
 

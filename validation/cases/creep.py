@@ -1,10 +1,10 @@
-"""Creep below a grain-resolved bed against the NGF solver (spec discrete.md section 6,
-"creep"; continuum.md 3.6, standalone mode; issue 6).
+"""Creep below a grain-resolved bed against the NGF solver in its standalone mode
+(Kamrin & Koval 2012; docs/creep.md).
 
 The discrete reference is the deep part of a wide wall-free bedload run
 (:mod:`validation.cases.wwf_bedload`): its time-averaged grain velocity ``u_s`` decays into
 the bed, as creep does.  The NGF solver (:func:`continuum.ngf.creep.creep_profile`) is
-forced by the same run's homogenised fluid forcing, in the spec's standalone set-up:
+forced by the same run's homogenised fluid forcing, in the standalone set-up:
 
 * ``mu = tau_s / p_p`` from the solid momentum balance with the measured ``phi`` and the
   measured drag ``drag_force`` (``f_d``, the grains' fluid force per unit volume with the
@@ -52,7 +52,7 @@ from continuum.parameters import Channel, Fluid, Grains
 from validation.cases import wwf_bedload
 
 #: the tiny source is a 0.04 s transient whose shear reaches about half a diameter into the
-#: bed: 1 d below the surface its u_s is noise (there, on the eleventh session's realisation,
+#: bed: 1 d below the surface its u_s is noise (there, on one realisation,
 #: a gradient of -0.015 1/s, and no creep to start from), 0.5 d below it is sheared
 #: (0.18 1/s); the compact and full runs have developed creep to 1-2 d
 PRESETS = {

@@ -1,4 +1,4 @@
-"""Cross-check of the DEM engine against LAMMPS ``gran/hooke/history`` (issue 5).
+"""Cross-check of the DEM engine against LAMMPS ``gran/hooke/history``: a settled bed and one contact.
 
 Two parts, one contact law (linear spring-dashpot from ``e``, never attractive: LAMMPS
 ``limit_damping``; tangential history spring, no tangential dashpot; Coulomb ``mu_p``):

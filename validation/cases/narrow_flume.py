@@ -1,17 +1,17 @@
 """Narrow flume: bedload between two side walls about two grains apart, grain-resolved
-(spec discrete.md section 6, "narrow flume"; issue 6).
+(docs/narrow_flume.md).
 
 The wide wall-free set-up of :mod:`validation.cases.wwf_bedload` (same grains, pour, fluid,
 time steps, homogenisation and ``q*`` series) with its span-wise periodic sides replaced
 by walls at ``y = 0`` and ``y = W``: frictional DEM planes (grain-wall friction 0.45, the
-thesis value) and, for the fluid, the Navier-slip wall function of spec section 4
+thesis value) and, for the fluid, a Navier-slip wall function (docs/lbm.md)
 (``sides = "navier_slip"``), because the lattice's first node lies far above the
-viscous sublayer.  The spec's flume is ``W = 10.5 mm`` (2.1 d), ``24 d`` long, ``30 d`` high with
+viscous sublayer.  The reference flume is ``W = 10.5 mm`` (2.1 d), ``24 d`` long, ``30 d`` high with
 969 grains.  The width must hold a whole number of lattice spacings: the full preset
 (d/10) has 10.5 mm, while tiny (d/4) and compact (d/6) use ``W = 2 d = 10 mm``.
 
 ``tau*`` is the wide-channel value from the water depth above the settled bed,
-``rho_f S (H - z_b) / ((rho_s - rho_f) d)``, as the spec states ("``tau*`` from ``H``"); the
+``rho_f S (H - z_b) / ((rho_s - rho_f) d)``, as the reference flume defines it; the
 side walls take part of that stress, so the bed feels less.  ``compare`` returns ``q*``
 against the empirical relations at that ``tau*`` (the five of ``continuum.empirical.BEDLOAD_RELATIONS``,
 Meyer-Peter & Mueller to Wong & Parker) and the intermittency of the series: the fraction of

@@ -1,6 +1,6 @@
 """Rotating sphere at a fixed centre: LBM torque against Stokes' ``8 pi eta Omega R^3``.
 
-Spec discrete.md section 6: ``rho_f = 1000``, ``eta = 0.833 Pa s``, ``d = 5.2 mm``
+Conditions: ``rho_f = 1000``, ``eta = 0.833 Pa s``, ``d = 5.2 mm``
 (``rho_s = 2550`` does not enter: the centre is held and the spin prescribed), ``Omega`` over
 three decades.  The sphere spins about ``z`` in a periodic cube of ``box`` diameters; the
 steady torque (changes below 1e-4 over 100 steps) is compared with the unbounded Stokes

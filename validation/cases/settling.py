@@ -1,9 +1,8 @@
-"""Single sphere settling onto the floor of a closed box (spec discrete.md section 6),
-after the experiment of ten Cate, Nieuwstad, Derksen & Van den Akker (2002), "Particle
+"""Single sphere settling onto the floor of a closed box, after the experiment of ten Cate, Nieuwstad, Derksen & Van den Akker (2002), "Particle
 imaging velocimetry experiments and lattice-Boltzmann simulations on a single sphere
 settling under gravity", Phys. Fluids 14, 4012-4025, doi:10.1063/1.1512918.
 
-Conditions (spec table, case E1 of the paper): silicon oil ``rho_f = 970 kg m-3``,
+Conditions (case E1 of the paper): silicon oil ``rho_f = 970 kg m-3``,
 ``eta = 0.373 Pa s``; sphere ``rho_s = 1120 kg m-3``, ``d = 15 mm``; box 100 x 100 x 160 mm,
 no-slip walls all round; released at rest with its centre 120 mm above the floor.
 
@@ -19,8 +18,8 @@ table could be read here.  ``u_max`` is taken from waLBerla's benchmark of this 
 "expected velocity given as uMax in experiments of ten Cate (Table 2, E1-E4), with uInfty
 from Table 1"), read in a stored copy.  The run's box is the experiment's, so its
 terminal velocity is compared with ``u_max`` (``terminal_velocity_rel_error``); the error
-against ``u_inf`` is kept beside it (``u_inf_rel_error``).  Until the twelfth session the
-case compared with ``u_inf``, a velocity no sphere in this box can reach.
+against ``u_inf`` is kept beside it (``u_inf_rel_error``); no sphere in this box can reach
+``u_inf``.
 
 The run: a :class:`~discrete.coupling.CoupledModel` (one DEM sphere with six plane walls,
 one D3Q19 fluid with six bounce-back walls); the fluid carries no gravity, the sphere feels
@@ -83,8 +82,8 @@ PRESETS = {
 #: LBM collision operator of each preset (override with ``collision=``).  TRT with the magic
 #: parameter 3/16 puts the bounce-back wall where it is for any ``tau`` (docs/lbm.md:
 #: Poiseuille exact at 8 nodes); BGK's wall moves with ``tau`` and slows the sphere: compact
-#: terminal velocity -1.8 % (TRT) against -5.1 % (BGK) of the experiment's (twelfth session,
-#: docs/coupling.md; BGK was every preset's operator until then).  The tiny preset keeps
+#: terminal velocity -1.8 % (TRT) against -5.1 % (BGK) of the experiment's
+#: (docs/coupling.md).  The tiny preset keeps
 #: BGK: at d/dx = 5 TRT lets the sphere rebound from the floor at 0.18 of its falling speed
 #: (BGK: none; the experiment: none), the under-resolved gap of the bouncing case.
 COLLISION = {"tiny": "bgk", "compact": "trt", "full": "trt"}
@@ -200,6 +199,11 @@ def run(preset: str = "tiny", **overrides) -> xr.Dataset:
              "reference": "ten Cate et al. 2002, Phys. Fluids 14, 4012, case E1"}
     return finish_dataset(ds, title="single sphere settling (ten Cate et al. 2002, E1)",
                           model="grainflow DEM-LBM (discrete.coupling)", attrs=attrs)
+
+
+#: the terminal velocity within 2 % of the experiment's largest falling speed (ten Cate et
+#: al. 2002, E1); the tiny preset (d/dx = 5) is too coarse for it and fails
+TOLERANCES = {"terminal_velocity_rel_error": 0.02}
 
 
 def compare(ds: xr.Dataset) -> dict:

@@ -144,9 +144,13 @@ def run(preset: str = "compact") -> xr.Dataset:
                               "configuration": "hard-sphere Monte Carlo equilibrium"})
 
 
+#: the ensemble-mean drag within 10 % of Beetstra et al. (2007) at every packing
+TOLERANCES = {"F_over_F2_minus_1_phi*": 0.10}
+
+
 def compare(ds: xr.Dataset) -> dict[str, float]:
-    """Relative error of the ensemble-mean ``F`` against ``F_2`` per ``phi`` (the issue's
-    tolerance is 10 %), and the ensemble scatter (standard error of the mean)."""
+    """Relative error of the ensemble-mean ``F`` against ``F_2`` per ``phi`` (limit 10 %,
+    :data:`TOLERANCES`), and the ensemble scatter (standard error of the mean)."""
     F = ds["drag_coefficient"].values
     F2 = ds["drag_coefficient_beetstra"].values
     errs = {}

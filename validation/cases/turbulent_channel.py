@@ -1,4 +1,4 @@
-"""Turbulent channel with Navier-slip side walls vs the law of the wall (spec discrete.md 4, 6).
+"""Turbulent channel with Navier-slip side walls vs the law of the wall (docs/lbm.md).
 
 A pure-fluid LES (D3Q19 BGK + Smagorinsky) of a plane channel, periodic along x
 (streamwise) and z (spanwise), walls at y = 0 and y = 2h, driven by the body force
@@ -38,7 +38,7 @@ PRESETS = {
 KAPPA, B, Y_SUB = 0.41, 5.0, 10.8
 #: Smagorinsky constant of the channel LES: 0.10, the usual value for wall-bounded shear flow
 #: (Deardorff 1970); Lilly's isotropic-turbulence 0.17 over-dissipates in the shear layer.
-#: Measured on the compact preset (2026-12-12): log-region error of the Navier-slip walls
+#: On the compact preset: log-region error of the Navier-slip walls
 #: 4.4 % of u_c+ at 0.10, 5.2 % at 0.17 (no-slip walls 14.8 % and 12.9 %).  The flume's 0.27
 #: is a calibration for grain-laden flow at dx = 0.5 mm, not a channel value.
 C_S = 0.10
@@ -91,7 +91,7 @@ class PlaneAverage:
 CHECKPOINT_EVERY_WALL = 300.0
 
 
-def _run_one(p, kind, seed=0, checkpoint=None, resume=None, progress=False):
+def _run_one(p, kind, seed=0, checkpoint=None, resume=None, progress=False, preset=None):
     h = p["h"]
     ny = 2 * h
     nx, nz = int(round(p["lx"] * h)), int(round(p["lz"] * h))
@@ -116,7 +116,9 @@ def _run_one(p, kind, seed=0, checkpoint=None, resume=None, progress=False):
     vel += 0.05 * u0.max() * rng.standard_normal(vel.shape) * bump
     m.initialize(velocity=vel)
     avg = PlaneAverage(m, start=p["spin"], every=p["every"])
+    identity = {"case": "turbulent_channel", "preset": preset, "walls": kind, "seed": seed, **p}
     sim = Simulation(avg, stop_iteration=p["spin"] + p["average"], checkpoint_path=checkpoint,
+                     identity=identity,
                      checkpoint_every_wall=CHECKPOINT_EVERY_WALL if checkpoint else None,
                      progress=progress)
     sim.run(resume=resume)
@@ -132,6 +134,11 @@ def _paths(base, kind):
     return base.with_name(f"{base.stem}_{kind}{base.suffix or '.ckpt'}")
 
 
+def checkpoint_files(base) -> list[Path]:
+    """The checkpoint files of the base path ``base``: one per wall kind."""
+    return [_paths(base, kind) for kind in ("navier_slip", "no_slip")]
+
+
 def run(preset: str = "compact", checkpoint=None, resume=None) -> xr.Dataset:
     """Both LES runs of ``preset``; with ``checkpoint`` (a path) each run writes
     ``<stem>_<wall kind><suffix>`` every few minutes of wall time, at its end and on
@@ -145,7 +152,7 @@ def run(preset: str = "compact", checkpoint=None, resume=None) -> xr.Dataset:
         r = _paths(resume, kind)
         out[kind] = _run_one(p, kind, checkpoint=_paths(checkpoint, kind),
                              resume=r if r is not None and r.exists() else None,
-                             progress=checkpoint is not None)
+                             progress=checkpoint is not None, preset=preset)
     y, slip, nu, m = out["navier_slip"]
     noslip = out["no_slip"][1]
     h = p["h"]
@@ -166,6 +173,11 @@ def run(preset: str = "compact", checkpoint=None, resume=None) -> xr.Dataset:
                                  "first_node_y_plus": float(yp[0]), "smagorinsky": C_S,
                                  "lattice_u_tau": u_tau, "steps": p["spin"] + p["average"],
                                  "resolution_dx_over_h": 1.0 / h})
+
+
+#: the acceptance limit: the Navier-slip LES within 5 % of the law's centreline velocity over
+#: the log region
+TOLERANCES = {"slip_log_region_max_error": 0.05}
 
 
 def compare(ds: xr.Dataset) -> dict:

@@ -1,11 +1,11 @@
-"""Wide wall-free (WWF) bedload, grain-resolved DEM-LBM (spec discrete.md sections 3, 5, 6;
-issue 6).  Compared with the continuum two-phase model (``continuum.mixture.steady_state``).
+"""Wide wall-free (WWF) bedload, grain-resolved DEM-LBM (docs/wwf_bedload.md).
+Compared with the continuum two-phase model (``continuum.mixture.steady_state``).
 
 Set-up (bed-aligned frame: ``x`` downstream, ``y`` span, ``z`` bed-normal up)
 ---------------------------------------------------------------------------
 * Periodic in ``x`` and ``y``; box ``L x W`` (``24 d x 8 d`` at full size).
-* Bed: ``n_grains`` monodisperse spheres (2884 at full size, spec; at a packing of 0.6 that is
-  a bed about 13 d deep, the spec's "about 10 d" is approximate), poured by the DEM alone
+* Bed: ``n_grains`` monodisperse spheres (2884 at full size, as in the reference thesis; at a
+  packing of 0.6 that is a bed about 13 d deep), poured by the DEM alone
   onto a **flat frictional plane** (DEM ``PlaneWall``, grain-wall contact = grain-grain
   contact, ``mu_p`` of the group): the bed is 10+ grains deep, the floor never sees the
   transport layer.  The fluid floor is a no-slip (half-way bounce-back) wall at ``z = 0``.
@@ -35,7 +35,7 @@ Set-up (bed-aligned frame: ``x`` downstream, ``y`` span, ``z`` bed-normal up)
   (uniform open channel: no along-slope pressure gradient).  The mixture's along-slope
   weight is carried by the floor (grain contacts + fluid wall friction).
 * Fluid: water (``rho_f = 1000``, ``eta = 1e-3``), D3Q19 BGK with Smagorinsky LES at a
-  fixed filter length ``C_s dx = 0.135 mm`` (the spec's flume value ``C_s = 0.27`` at
+  fixed filter length ``C_s dx = 0.135 mm`` (the reference thesis' flume value ``C_s = 0.27`` at
   ``dx = 0.5 mm``, so ``C_s = 0.27`` at the full preset's ``d/10`` and 0.162 at the compact
   ``d/6``; the override ``smagorinsky`` fixes ``C_s`` instead), no-slip floor, free-slip top.
   Initial velocity:
@@ -52,7 +52,7 @@ Set-up (bed-aligned frame: ``x`` downstream, ``y`` span, ``z`` bed-normal up)
   and stops above 0.02 dx); ``tau`` follows from the water viscosity and is very close to
   1/2 (the LES eddy viscosity keeps the sheared flow stable).  The DEM step is the largest
   ``dt_f / n_sub`` below 1/25 of the shortest binary contact time.
-* Contact law: spec thesis values ``k_n = 20000 N/m``, ``k_t = 5714 N/m``; ``mu_p`` and ``e`` of
+* Contact law: the reference thesis' values ``k_n = 20000 N/m``, ``k_t = 5714 N/m``; ``mu_p`` and ``e`` of
   the group.
 
 Groups: ``base`` (``S = 0.016``, ``d = 5 mm``, ``rho_s = 2550``, ``mu_p = 0.5``, ``e = 0.93``),
@@ -69,7 +69,7 @@ compact  ``8 d x 4 d``, 202 grains (bed about 5.5 d), ``d/dx = 6``, 1.0 s (avera
          so 1 s is the shortest run whose second half is not dominated by the start.
 full     ``24 d x 8 d``, 2884 grains, ``d/dx = 10``, 30 s (days; checkpoint and resume).
 
-``run(preset, tau_star=..., group=..., checkpoint=None, resume=None)`` returns the data.md
+``run(preset, tau_star=..., group=..., checkpoint=None, resume=None)`` returns the
 profile dataset (``ProfileAccumulator``) with the ``q_star`` series; ``compare(ds)`` the named
 errors against the continuum; ``plot(ds, path)`` a PNG.
 
@@ -112,9 +112,9 @@ from .wwf_comparison import PHI_LAYER, compare, continuum_profile, plot, stress_
 RHO_F = 1000.0          # kg m-3, water (continuum Fluid default)
 ETA = 1.0e-3            # Pa s
 G = 9.81                # m s-2
-KN = 20000.0            # N m-1 (spec section 1, thesis)
+KN = 20000.0            # N m-1 (the reference thesis)
 KT = 5714.0             # N m-1
-C_SMAGORINSKY = 0.27    # spec section 2 (flume calibration at dx = 0.5 mm)
+C_SMAGORINSKY = 0.27    # flume calibration of the reference thesis at dx = 0.5 mm
 DX_SMAGORINSKY = 0.5e-3  # m, the lattice spacing of that calibration
 #: the Smagorinsky length C_s dx of the calibration [m]: held fixed at every resolution
 SMAGORINSKY_LENGTH = C_SMAGORINSKY * DX_SMAGORINSKY
@@ -152,7 +152,7 @@ FLUID_OPTIONS = dict(collision="bgk", magic=3.0 / 16.0, smagorinsky=None,
 BED_OPTIONS = dict(floor="flat", sides="periodic")
 FLOORS = ("flat", "rough")
 SIDES = ("periodic", "navier_slip")
-SIDE_FRICTION = 0.45    # grain-side wall friction (spec section 1, thesis)
+SIDE_FRICTION = 0.45    # grain-side wall friction (the reference thesis)
 DEFAULT_TAU_STAR = 0.1
 TAU_STAR_RANGE = (0.01, 2.0)
 CHECKPOINT_EVERY_WALL = 180.0   # s
@@ -217,7 +217,7 @@ def realised_shields(depth, *, slope, diameter, rho_s, rho_f=RHO_F, g=G) -> floa
 def smagorinsky_constant(p, dx) -> float:
     """``C_s`` of the run: the override ``smagorinsky`` when given, else
     ``smagorinsky_length / dx``, so that the LES filter ``C_s dx`` is the same physical length
-    at every resolution (spec section 2: ``C_s = 0.27`` at ``dx = 0.5 mm``; the full preset's
+    at every resolution (``C_s = 0.27`` at ``dx = 0.5 mm``, the flume calibration; the full preset's
     ``d/10`` of a 5 mm grain is that spacing).  At a fixed ``C_s`` the eddy viscosity
     ``(C_s dx)^2 |S|`` changes with the lattice, and the compact runs' ``q*`` with it
     (docs/wwf_bedload.md, "The LES filter")."""
@@ -423,17 +423,26 @@ def build(preset="tiny", tau_star=DEFAULT_TAU_STAR, group="base", *, bed: dict |
     return run_
 
 
+def run_identity(preset="tiny", tau_star=DEFAULT_TAU_STAR, group="base", **overrides) -> dict:
+    """What a checkpoint of this case records and a resume must match: the case name and
+    every parameter of the run (preset, group and overrides merged)."""
+    return {"case": "wwf_bedload", **parameters(preset, group, tau_star, **overrides)}
+
+
 def run(preset="tiny", tau_star=DEFAULT_TAU_STAR, group="base", checkpoint=None, resume=None,
         *, window=None, progress=False, stop_iteration=None, bed=None,
         **overrides) -> xr.Dataset:
     """Pour the bed (unless resuming), run the coupled flow to ``t_end`` and homogenise.
 
     ``checkpoint``: path written every 3 minutes of wall time and at the end; ``resume``: a
-    checkpoint of the same case to continue bit-identically (the bed is read from it, not
-    poured again).  ``window = (t0, t1)`` defaults to the second half of the run.
-    ``stop_iteration`` stops earlier (fluid steps; restart tests)."""
+    checkpoint of the same run to continue bit-identically (the bed is read from it, not
+    poured again; a checkpoint of another case, preset or parameter set is refused with
+    :class:`~discrete.simulation.CheckpointMismatch` naming what differs).
+    ``window = (t0, t1)`` defaults to the second half of the run.  ``stop_iteration`` stops
+    earlier (fluid steps; restart tests)."""
+    identity = run_identity(preset, tau_star, group, **overrides)
     if resume is not None:
-        st = load_checkpoint(resume)
+        st = load_checkpoint(resume, identity=identity)
         bed = {"x": st["run_setup_x"], "radius": st["run_setup_radius"],
                "floor_x": st.get("run_setup_floor_x", np.zeros((0, 3))),
                "pour_time": float(st["run_setup_pour_time"]),
@@ -441,7 +450,7 @@ def run(preset="tiny", tau_star=DEFAULT_TAU_STAR, group="base", checkpoint=None,
     model = build(preset, tau_star, group, bed=bed, progress=progress, **overrides)
     c = model.case
     sim = Simulation(model, stop_time=c["t_end"], stop_iteration=stop_iteration,
-                     checkpoint_path=checkpoint,
+                     checkpoint_path=checkpoint, identity=identity,
                      checkpoint_every_wall=CHECKPOINT_EVERY_WALL if checkpoint else None,
                      progress=progress)
     wall = _time.perf_counter()

@@ -4,8 +4,8 @@ fluctuations.
 
 A body-force-driven flow adjusts its bulk velocity over about ``U h / u_*^2`` (about 5 s for
 the compact runs at ``tau* = 0.085``), and while a flow that starts too fast slows down it
-passes its excess momentum to the bed (docs/wwf_bedload.md, seventh session: the 12 d x 6 d
-box overstressed its bed by 43 % over 1-2 s).  Starting from the time-mean ``u_f(z_rel)``
+passes its excess momentum to the bed (docs/wwf_bedload.md: the 12 d x 6 d box started from
+the log law overstresses its bed by 43 % over 1-2 s).  Starting from the time-mean ``u_f(z_rel)``
 of a run that was already in momentum balance shortens that transient; the profile is
 scaled by the ratio of the friction velocities, ``u_f = (u_* / u_*,source) u_f,source``
 (the similarity of rough-wall flows at equal relative depth), and taken at the same height

@@ -3,7 +3,7 @@
 
 A larger box started from the log law, or from a developed mean profile alone, spends seconds
 in a transient: the first overstresses its bed, the second, with no turbulence, under-stresses
-it (docs/wwf_bedload.md, seventh session).  Tiling a run that is already in momentum balance
+it (docs/wwf_bedload.md).  Tiling a run that is already in momentum balance
 ``kx`` times along the flow and ``ky`` times across it gives the larger box the developed
 mean profile *and* developed turbulence at once: the grains (positions, velocities, spins,
 contact and hydrodynamic loads) and the fluid populations are copied into every tile; the
