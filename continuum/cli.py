@@ -27,7 +27,10 @@ def parse_tau_stars(text: str) -> list[float]:
             if n < 1:
                 raise ValueError
             return [float(v) for v in np.linspace(float(a), float(b), n)]
-        return [float(v) for v in text.split(",") if v.strip()]
+        values = [float(v) for v in text.split(",") if v.strip()]
+        if not values:
+            raise ValueError
+        return values
     except ValueError:
         raise argparse.ArgumentTypeError(
             f"{text!r}: give START:STOP:N (N >= 1) or a comma list of numbers") from None
