@@ -23,6 +23,7 @@ import fnmatch
 import importlib
 import inspect
 import math
+import re
 from pathlib import Path
 
 from continuum.errors import InputError
@@ -39,8 +40,10 @@ def _module(name: str):
 
 
 def _summary(mod) -> str:
-    doc = (mod.__doc__ or "").strip().splitlines()
-    return doc[0] if doc else ""
+    """The first sentence of the case's docstring."""
+    para = " ".join((mod.__doc__ or "").strip().split("\n\n")[0].split())
+    end = re.search(r"(?<!\bal)\.\s+(?=[A-Z])", para)
+    return (para[:end.start() + 1] if end else para).replace("``", "")
 
 
 def list_cases() -> str:

@@ -1,6 +1,8 @@
-"""Single sphere settling onto the floor of a closed box, after the experiment of ten Cate, Nieuwstad, Derksen & Van den Akker (2002), "Particle
-imaging velocimetry experiments and lattice-Boltzmann simulations on a single sphere
-settling under gravity", Phys. Fluids 14, 4012-4025, doi:10.1063/1.1512918.
+"""Single sphere settling onto the floor of a closed box, against ten Cate et al. (2002).
+
+The experiment: ten Cate, Nieuwstad, Derksen & Van den Akker (2002), "Particle imaging
+velocimetry experiments and lattice-Boltzmann simulations on a single sphere settling under
+gravity", Phys. Fluids 14, 4012-4025, doi:10.1063/1.1512918.
 
 Conditions (case E1 of the paper): silicon oil ``rho_f = 970 kg m-3``,
 ``eta = 0.373 Pa s``; sphere ``rho_s = 1120 kg m-3``, ``d = 15 mm``; box 100 x 100 x 160 mm,
