@@ -1,15 +1,11 @@
-"""Contact kernels: the contact core shared by every pass, the packed per-sphere records, and
-the contact diagnostics (census, contact list).  The pair pass itself is
+"""Contact kernels: the contact core shared by every pass, the packing of the per-sphere
+records, and the contact diagnostics (census, contact list).  The pair pass itself is
 :mod:`discrete.dem.pairs`.
 
-The pair kernel works in *cell order*: at every neighbour rebuild the spheres are ranked by
-cell (:mod:`discrete.dem.neighbours`), and the per-sphere data the pair loop reads is packed
-into one record per rank, ``P[s] = (x, y, z, radius, vx, vy, vz, mass, wx, wy, wz, code)``
-with ``code = 2 material + immobile`` (:data:`P_WIDTH` doubles, 96 bytes), so a neighbour's
-data is one or two cache lines and neighbours in space are near in memory.  The user-visible
-arrays (``model.x``, ``model.f``, ...) keep the order the spheres were added in.  The contact
-core mirrors the operation order of LAMMPS ``pair gran/hooke/history`` so both agree to
-round-off.
+The pair kernel works in *cell order* on the packed records ``P`` (one row per rank, columns
+in :mod:`discrete.dem.record`); the user-visible arrays (``model.x``, ``model.f``, ...) keep
+the order the spheres were added in.  The contact core mirrors the operation order of LAMMPS
+``pair gran/hooke/history`` so both agree to round-off.
 """
 from __future__ import annotations
 
@@ -20,9 +16,8 @@ import numpy as np
 
 from ._jit import jit, jit_inline, pjit
 from .pieces import cohesion_active, cohesion_force, normal_force, tangential_force
-
-#: doubles per packed sphere record
-P_WIDTH = 12
+from .record import (COL_CODE, COL_MASS, COL_RADIUS, COL_VX, COL_VY, COL_VZ, COL_WX, COL_WY, COL_WZ, COL_X, COL_Y,
+                     COL_Z)
 
 
 @jit_inline
@@ -83,9 +78,9 @@ def pack_motion(x, v, w, order, P):
     for s in nb.prange(order.shape[0]):
         i = order[s]
         for a in range(3):
-            P[s, a] = x[i, a]
-            P[s, 4 + a] = v[i, a]
-            P[s, 8 + a] = w[i, a]
+            P[s, COL_X + a] = x[i, a]
+            P[s, COL_VX + a] = v[i, a]
+            P[s, COL_WX + a] = w[i, a]
 
 
 @pjit
@@ -94,12 +89,12 @@ def pack(x, v, w, radius, mass, material, immobile, order, P):
     for s in nb.prange(order.shape[0]):
         i = order[s]
         for a in range(3):
-            P[s, a] = x[i, a]
-            P[s, 4 + a] = v[i, a]
-            P[s, 8 + a] = w[i, a]
-        P[s, 3] = radius[i]
-        P[s, 7] = mass[i]
-        P[s, 11] = 2 * material[i] + (1 if immobile[i] else 0)
+            P[s, COL_X + a] = x[i, a]
+            P[s, COL_VX + a] = v[i, a]
+            P[s, COL_WX + a] = w[i, a]
+        P[s, COL_RADIUS] = radius[i]
+        P[s, COL_MASS] = mass[i]
+        P[s, COL_CODE] = 2 * material[i] + (1 if immobile[i] else 0)
 
 
 @jit
@@ -149,17 +144,17 @@ def contact_list(normal, tangential, cohesion, P, start, nbr, code, shifts, hist
     coh = cohesion_active(cohesion)
     m = 0
     for i in range(n):
-        radi = P[i, 3]
-        mi = int(P[i, 11]) >> 1
-        immi = int(P[i, 11]) & 1
+        radi = P[i, COL_RADIUS]
+        mi = int(P[i, COL_CODE]) >> 1
+        immi = int(P[i, COL_CODE]) & 1
         for k in range(start[i], start[i + 1]):
             j = nbr[k]
             c = code[k]
-            delx = P[i, 0] - P[j, 0] + shifts[c, 0]
-            dely = P[i, 1] - P[j, 1] + shifts[c, 1]
-            delz = P[i, 2] - P[j, 2] + shifts[c, 2]
+            delx = P[i, COL_X] - P[j, COL_X] + shifts[c, 0]
+            dely = P[i, COL_Y] - P[j, COL_Y] + shifts[c, 1]
+            delz = P[i, COL_Z] - P[j, COL_Z] + shifts[c, 2]
             rsq = delx * delx + dely * dely + delz * delz
-            radj = P[j, 3]
+            radj = P[j, COL_RADIUS]
             radsum = radi + radj
             touching = rsq < radsum * radsum
             fx = 0.0
@@ -167,18 +162,18 @@ def contact_list(normal, tangential, cohesion, P, start, nbr, code, shifts, hist
             fz = 0.0
             acting = touching
             if touching:
-                cj = int(P[j, 11])
+                cj = int(P[j, COL_CODE])
                 mj = cj >> 1
                 r = math.sqrt(rsq)
-                meff = pair_meff(P[i, 7], P[j, 7], immi, cj & 1)
+                meff = pair_meff(P[i, COL_MASS], P[j, COL_MASS], immi, cj & 1)
                 fx, fy, fz, t1, t2, t3, fnm, s0, s1, s2 = contact_core(
                     normal, tangential, hist[k, 0], hist[k, 1], hist[k, 2], delx, dely, delz, rsq, r, radsum - r,
-                    P[i, 4] - P[j, 4], P[i, 5] - P[j, 5], P[i, 6] - P[j, 6],
-                    radi * P[i, 8] + radj * P[j, 8], radi * P[i, 9] + radj * P[j, 9],
-                    radi * P[i, 10] + radj * P[j, 10], meff, kn_t[mi, mj], kt_t[mi, mj], zeta_t[mi, mj],
+                    P[i, COL_VX] - P[j, COL_VX], P[i, COL_VY] - P[j, COL_VY], P[i, COL_VZ] - P[j, COL_VZ],
+                    radi * P[i, COL_WX] + radj * P[j, COL_WX], radi * P[i, COL_WY] + radj * P[j, COL_WY],
+                    radi * P[i, COL_WZ] + radj * P[j, COL_WZ], meff, kn_t[mi, mj], kt_t[mi, mj], zeta_t[mi, mj],
                     mu_t[mi, mj], dt, 0, gamma_t[mi, mj])
             if coh and rsq < rcsq:
-                eps = eps_t[mi, int(P[j, 11]) >> 1]
+                eps = eps_t[mi, int(P[j, COL_CODE]) >> 1]
                 if eps > 0.0:
                     r = math.sqrt(rsq)
                     fc = cohesion_force(cohesion, r, eps, sigma, rcoh) / r
@@ -187,9 +182,9 @@ def contact_list(normal, tangential, cohesion, P, start, nbr, code, shifts, hist
                     fz += delz * fc
                     acting = True
             if acting:
-                out_start[m, 0] = P[i, 0]
-                out_start[m, 1] = P[i, 1]
-                out_start[m, 2] = P[i, 2]
+                out_start[m, 0] = P[i, COL_X]
+                out_start[m, 1] = P[i, COL_Y]
+                out_start[m, 2] = P[i, COL_Z]
                 out_branch[m, 0] = -delx
                 out_branch[m, 1] = -dely
                 out_branch[m, 2] = -delz

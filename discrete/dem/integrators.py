@@ -14,6 +14,8 @@ import numpy as np
 from ._jit import jit, jit_inline, pjit, serial_max
 
 from .clumps import free_rotation, quat_from_rotvec, quat_matrix, quat_mul
+from .record import (COL_CODE, COL_MASS, COL_RADIUS, COL_VX, COL_VY, COL_VZ, COL_WX, COL_WY, COL_WZ, COL_X, COL_Y,
+                     COL_Z)
 from .state import FIXED, FREE, PRESCRIBED
 
 SPHERE_INERTIA = 0.4
@@ -70,9 +72,9 @@ def spheres_first_half_packed(x, v, w, f, tq, mass, radius, kind, dt, x_build, r
                                      x_build))
         s = rank[i]
         for a in range(3):
-            P[s, a] = x[i, a]
-            P[s, 4 + a] = v[i, a]
-            P[s, 8 + a] = w[i, a]
+            P[s, COL_X + a] = x[i, a]
+            P[s, COL_VX + a] = v[i, a]
+            P[s, COL_WX + a] = w[i, a]
     return dmax
 
 
@@ -92,39 +94,39 @@ def ranked_kick_drift(P, Pn, s, f0, f1, f2, t0, t1, t2, dt, dtf, dtfrot, x_build
     without ``drift``).  :func:`discrete.dem.walls.close_step_ranked` has this arithmetic
     written out in its loop (inlined there with its array arguments, this ran at half the
     speed); a change here goes there too."""
-    m = P[s, 7]
-    r = P[s, 3]
+    m = P[s, COL_MASS]
+    r = P[s, COL_RADIUS]
     dtfm = dtf / m
     dtirotate = dtfrot / (r * r * m)
-    vw = (P[s, 4], P[s, 5], P[s, 6], P[s, 8], P[s, 9], P[s, 10])
+    vw = (P[s, COL_VX], P[s, COL_VY], P[s, COL_VZ], P[s, COL_WX], P[s, COL_WY], P[s, COL_WZ])
     if kick:
         vw = _half_kick(vw, f0, f1, f2, t0, t1, t2, dtfm, dtirotate)
-    x0 = P[s, 0]
-    x1 = P[s, 1]
-    x2 = P[s, 2]
+    x0 = P[s, COL_X]
+    x1 = P[s, COL_Y]
+    x2 = P[s, COL_Z]
     d = 0.0
     if drift:
         for a in range(3):
-            Pn[s, a] = P[s, a]
-        Pn[s, 3] = r
-        Pn[s, 7] = m
+            Pn[s, COL_X + a] = P[s, COL_X + a]
+        Pn[s, COL_RADIUS] = r
+        Pn[s, COL_MASS] = m
         for a in range(3):
-            Pn[s, 4 + a] = vw[a]
-            Pn[s, 8 + a] = vw[3 + a]
+            Pn[s, COL_VX + a] = vw[a]
+            Pn[s, COL_WX + a] = vw[3 + a]
         vw = _half_kick(vw, f0, f1, f2, t0, t1, t2, dtfm, dtirotate)
         x0 += dt * vw[0]
         x1 += dt * vw[1]
         x2 += dt * vw[2]
-        P[s, 0] = x0
-        P[s, 1] = x1
-        P[s, 2] = x2
+        P[s, COL_X] = x0
+        P[s, COL_Y] = x1
+        P[s, COL_Z] = x2
         d0 = x0 - x_build[s, 0]
         d1 = x1 - x_build[s, 1]
         d2 = x2 - x_build[s, 2]
         d = d0 * d0 + d1 * d1 + d2 * d2
     for a in range(3):
-        P[s, 4 + a] = vw[a]
-        P[s, 8 + a] = vw[3 + a]
+        P[s, COL_VX + a] = vw[a]
+        P[s, COL_WX + a] = vw[3 + a]
     return d
 
 
@@ -141,7 +143,7 @@ def ranked_first_half(P, f, tq, dt, x_build, bounds):
     for t in nb.prange(nt):
         d = 0.0
         for s in range(bounds[t], bounds[t + 1]):
-            if int(P[s, 11]) & 1:
+            if int(P[s, COL_CODE]) & 1:
                 continue
             d = max(d, ranked_kick_drift(P, P, s,  # (Pn = P: nothing else to keep)
                                          f[s, 0], f[s, 1], f[s, 2], tq[s, 0], tq[s, 1],
@@ -157,9 +159,9 @@ def scatter_ranked(order, P, fr, tqr, xbr, whr, wwr, x, v, w, f, tq, x_build, wa
     for s in range(order.shape[0]):
         i = order[s]
         for a in range(3):
-            x[i, a] = P[s, a]
-            v[i, a] = P[s, 4 + a]
-            w[i, a] = P[s, 8 + a]
+            x[i, a] = P[s, COL_X + a]
+            v[i, a] = P[s, COL_VX + a]
+            w[i, a] = P[s, COL_WX + a]
             f[i, a] = fr[s, a]
             tq[i, a] = tqr[s, a]
             x_build[i, a] = xbr[s, a]
@@ -174,9 +176,9 @@ def gather_ranked(order, x, v, w, f, tq, x_build, wall_hist, wall_worst, P, fr, 
     for s in range(order.shape[0]):
         i = order[s]
         for a in range(3):
-            P[s, a] = x[i, a]
-            P[s, 4 + a] = v[i, a]
-            P[s, 8 + a] = w[i, a]
+            P[s, COL_X + a] = x[i, a]
+            P[s, COL_VX + a] = v[i, a]
+            P[s, COL_WX + a] = w[i, a]
             fr[s, a] = f[i, a]
             tqr[s, a] = tq[i, a]
             xbr[s, a] = x_build[i, a]

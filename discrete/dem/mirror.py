@@ -25,6 +25,8 @@ from ._jit import jit, jit_inline
 from .forces import pair_meff
 from .pairs import BATCH, _contacts, kn_rows
 from .pieces import cohesion_active
+from .record import (COL_CODE, COL_MASS, COL_RADIUS, COL_VX, COL_VY, COL_VZ, COL_WX, COL_WY, COL_WZ, COL_X, COL_Y,
+                     COL_Z)
 
 
 @jit
@@ -128,28 +130,28 @@ def _gather_mirror(P, nbr, code, shifts, hm, mk, mrow, a, b, rcsq, coh, nm, unif
         row = mrow[q]
         j = nbr[k]
         c = code[k]
-        radi = P[row, 3]
-        delx = P[row, 0] - P[j, 0] + shifts[c, 0]
-        dely = P[row, 1] - P[j, 1] + shifts[c, 1]
-        delz = P[row, 2] - P[j, 2] + shifts[c, 2]
+        radi = P[row, COL_RADIUS]
+        delx = P[row, COL_X] - P[j, COL_X] + shifts[c, 0]
+        dely = P[row, COL_Y] - P[j, COL_Y] + shifts[c, 1]
+        delz = P[row, COL_Z] - P[j, COL_Z] + shifts[c, 2]
         rsq = delx * delx + dely * dely + delz * delz
-        radj = P[j, 3]
+        radj = P[j, COL_RADIUS]
         radsum = radi + radj
         A[0, n] = delx
         A[1, n] = dely
         A[2, n] = delz
         A[3, n] = rsq
         A[4, n] = radsum
-        A[5, n] = P[row, 4] - P[j, 4]
-        A[6, n] = P[row, 5] - P[j, 5]
-        A[7, n] = P[row, 6] - P[j, 6]
-        A[8, n] = radi * P[row, 8] + radj * P[j, 8]
-        A[9, n] = radi * P[row, 9] + radj * P[j, 9]
-        A[10, n] = radi * P[row, 10] + radj * P[j, 10]
+        A[5, n] = P[row, COL_VX] - P[j, COL_VX]
+        A[6, n] = P[row, COL_VY] - P[j, COL_VY]
+        A[7, n] = P[row, COL_VZ] - P[j, COL_VZ]
+        A[8, n] = radi * P[row, COL_WX] + radj * P[j, COL_WX]
+        A[9, n] = radi * P[row, COL_WY] + radj * P[j, COL_WY]
+        A[10, n] = radi * P[row, COL_WZ] + radj * P[j, COL_WZ]
         if uniform < 0:
-            ci = int(P[row, 11])
-            cj = int(P[j, 11])
-            A[11, n] = pair_meff(P[row, 7], P[j, 7], ci & 1, cj & 1)
+            ci = int(P[row, COL_CODE])
+            cj = int(P[j, COL_CODE])
+            A[11, n] = pair_meff(P[row, COL_MASS], P[j, COL_MASS], ci & 1, cj & 1)
             mp[n] = (ci >> 1) * nm + (cj >> 1)
         A[12, n] = hm[q, 0]
         A[13, n] = hm[q, 1]
@@ -172,7 +174,7 @@ def _scatter_mirror(P, nbr, mk, hm, n, kk, out, fb, tb):
     for m in range(n):
         q = kk[m]
         j = nbr[mk[q]]
-        radj = P[j, 3]
+        radj = P[j, COL_RADIUS]
         hm[q, 0] = out[7 * BATCH + m]
         hm[q, 1] = out[8 * BATCH + m]
         hm[q, 2] = out[9 * BATCH + m]

@@ -21,6 +21,7 @@ from .contacts import cohesion_law, kernel_arg, normal_law, tangential_law
 from .errors import EnergyBlowUp, ExcessiveOverlap, NaNDetected, TimeStepTooLarge
 from .materials import Interactions
 from .parameters import DEMParameters
+from .record import P_WIDTH
 from .state import FIXED, Particles
 from .walls import PlaneWall, close_step, close_step_ranked, wall_arrays, wall_contact_list
 
@@ -141,7 +142,7 @@ class DEMModel:
         #: rank (cell order, see neighbours) -> sphere id, and its inverse; P: packed records
         self.order = np.arange(n, dtype=np.int64)
         self.rank = self.order.copy()
-        self.P = np.zeros((n, forces.P_WIDTH))
+        self.P = np.zeros((n, P_WIDTH))
         #: runs without clumps step on rank-ordered state: P (x, v, w), forces, build
         #: positions, wall history and wall overlaps by rank (see _Synced)
         self._ranked = len(self.X) == 0

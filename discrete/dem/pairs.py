@@ -25,6 +25,8 @@ from ._jit import jit, jit_inline, pjit, serial_max
 from .forces import contact_core, pair_meff
 from .neighbours import BLOCK_SHIFT
 from .pieces import cohesion_active, cohesion_force
+from .record import (COL_CODE, COL_MASS, COL_RADIUS, COL_VX, COL_VY, COL_VZ, COL_WX, COL_WY, COL_WZ, COL_X, COL_Y,
+                     COL_Z)
 
 #: pairs per batch of the pair pass.  The batch rows are this many doubles apart: not a
 #: multiple of 512 (4 KiB), since rows 4 KiB apart alias in the CPU's store-to-load check
@@ -87,8 +89,9 @@ def batch_arrays(P, ptab, uniform, nt):
     A = np.empty((nt, A_ROWS, BATCH))
     nm = kn_rows(ptab)
     if uniform >= 0 and P.shape[0] > 0:
+        m = P[0, COL_MASS]   # every sphere's mass
         for t in range(nt):
-            _fill_constants(A[t], ptab, uniform * nm + uniform, P[0, 7] * P[0, 7] / (P[0, 7] + P[0, 7]))
+            _fill_constants(A[t], ptab, uniform * nm + uniform, m * m / (m + m))
     return (A, np.empty((nt, OUT_ROWS * BATCH)), np.empty((nt, BATCH), np.int64), np.empty((nt, BATCH), np.int64),
             np.empty((nt, BATCH), np.int64))
 
@@ -166,41 +169,41 @@ def _gather(cohesion, P, start, nbr, code, shifts, hist, rcoh, nm, uniform, i, k
     n = 0
     row = i
     while row < P.shape[0] and start[row] < kb:
-        xi0 = P[row, 0]
-        xi1 = P[row, 1]
-        xi2 = P[row, 2]
-        radi = P[row, 3]
-        ci = int(P[row, 11])
-        vi0 = P[row, 4]  # the row's own values, loaded once (the stores below may alias P
-        vi1 = P[row, 5]  # for all the compiler knows, so it would reload them per entry)
-        vi2 = P[row, 6]
-        wi0 = radi * P[row, 8]
-        wi1 = radi * P[row, 9]
-        wi2 = radi * P[row, 10]
-        mi = P[row, 7]
+        xi0 = P[row, COL_X]
+        xi1 = P[row, COL_Y]
+        xi2 = P[row, COL_Z]
+        radi = P[row, COL_RADIUS]
+        ci = int(P[row, COL_CODE])
+        vi0 = P[row, COL_VX]  # the row's own values, loaded once (the stores below may alias P
+        vi1 = P[row, COL_VY]  # for all the compiler knows, so it would reload them per entry)
+        vi2 = P[row, COL_VZ]
+        wi0 = radi * P[row, COL_WX]
+        wi1 = radi * P[row, COL_WY]
+        wi2 = radi * P[row, COL_WZ]
+        mi = P[row, COL_MASS]
         for k in range(max(start[row], ka), min(start[row + 1], kb)):
             j = nbr[k]
             c = code[k]
-            delx = xi0 - P[j, 0] + shifts[c, 0]
-            dely = xi1 - P[j, 1] + shifts[c, 1]
-            delz = xi2 - P[j, 2] + shifts[c, 2]
+            delx = xi0 - P[j, COL_X] + shifts[c, 0]
+            dely = xi1 - P[j, COL_Y] + shifts[c, 1]
+            delz = xi2 - P[j, COL_Z] + shifts[c, 2]
             rsq = delx * delx + dely * dely + delz * delz
-            radj = P[j, 3]
+            radj = P[j, COL_RADIUS]
             radsum = radi + radj
-            cj = int(P[j, 11])
+            cj = int(P[j, COL_CODE])
             A[0, n] = delx
             A[1, n] = dely
             A[2, n] = delz
             A[3, n] = rsq
             A[4, n] = radsum
-            A[5, n] = vi0 - P[j, 4]
-            A[6, n] = vi1 - P[j, 5]
-            A[7, n] = vi2 - P[j, 6]
-            A[8, n] = wi0 + radj * P[j, 8]
-            A[9, n] = wi1 + radj * P[j, 9]
-            A[10, n] = wi2 + radj * P[j, 10]
+            A[5, n] = vi0 - P[j, COL_VX]
+            A[6, n] = vi1 - P[j, COL_VY]
+            A[7, n] = vi2 - P[j, COL_VZ]
+            A[8, n] = wi0 + radj * P[j, COL_WX]
+            A[9, n] = wi1 + radj * P[j, COL_WY]
+            A[10, n] = wi2 + radj * P[j, COL_WZ]
             if uniform < 0:
-                A[11, n] = pair_meff(mi, P[j, 7], ci & 1, cj & 1)
+                A[11, n] = pair_meff(mi, P[j, COL_MASS], ci & 1, cj & 1)
                 mp[n] = (ci >> 1) * nm + (cj >> 1)
             A[12, n] = hist[k, 0]
             A[13, n] = hist[k, 1]
@@ -289,11 +292,11 @@ def _scatter(P, nbr, hist, n, kk, ii, out, fb, tb, worst):
             if icur >= 0:
                 _add_row(fb, tb, icur, fxi, fyi, fzi, txi, tyi, tzi)
             icur = i
-            radi = P[i, 3]
+            radi = P[i, COL_RADIUS]
             fxi = fyi = fzi = txi = tyi = tzi = 0.0
         k = kk[m]
         j = nbr[k]
-        radj = P[j, 3]
+        radj = P[j, COL_RADIUS]
         hist[k, 0] = out[7 * BATCH + m]
         hist[k, 1] = out[8 * BATCH + m]
         hist[k, 2] = out[9 * BATCH + m]

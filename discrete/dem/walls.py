@@ -16,6 +16,8 @@ from ._jit import jit, jit_inline, pjit, serial_max
 from .forces import contact_core
 from .integrators import SPHERE_INERTIA, _half_kick
 from .neighbours import BLOCK_SHIFT
+from .record import (COL_CODE, COL_MASS, COL_RADIUS, COL_VX, COL_VY, COL_VZ, COL_WX, COL_WY, COL_WZ, COL_X,
+                     COL_Y, COL_Z)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -261,15 +263,16 @@ def close_range(normal, tangential, fbuf, tbuf, blocks, t, own, lo, hi, order, f
             t0 += tq[s, 0]
             t1 += tq[s, 1]
             t2 += tq[s, 2]
-        code = int(P[s, 11])
+        code = int(P[s, COL_CODE])
         ws = 0.0
         if code & 1 == 0:
-            radi = P[s, 3]
-            m = P[s, 7]
+            radi = P[s, COL_RADIUS]
+            m = P[s, COL_MASS]
             if nw:
                 f0, f1, f2, t0, t1, t2, ws = _plane_contacts(
-                    normal, tangential, (f0, f1, f2, t0, t1, t2), P[s, 0], P[s, 1], P[s, 2],
-                    P[s, 4], P[s, 5], P[s, 6], P[s, 8], P[s, 9], P[s, 10], radi, m, code >> 1,
+                    normal, tangential, (f0, f1, f2, t0, t1, t2), P[s, COL_X], P[s, COL_Y], P[s, COL_Z],
+                    P[s, COL_VX], P[s, COL_VY], P[s, COL_VZ], P[s, COL_WX], P[s, COL_WY], P[s, COL_WZ], radi, m,
+                    code >> 1,
                     hist, s, wpoint, wnormal, wvel, wmat, kn_t, kt_t, zeta_t, mu_t, defined,
                     dt, update)
                 wmax = max(wmax, ws)
@@ -279,34 +282,34 @@ def close_range(normal, tangential, fbuf, tbuf, blocks, t, own, lo, hi, order, f
             if kick or drift:  # ranked_kick_drift written out (see the docstring)
                 dtfm = dtf / m
                 dtir = dtfrot / (radi * radi * m)
-                vw = (P[s, 4], P[s, 5], P[s, 6], P[s, 8], P[s, 9], P[s, 10])
+                vw = (P[s, COL_VX], P[s, COL_VY], P[s, COL_VZ], P[s, COL_WX], P[s, COL_WY], P[s, COL_WZ])
                 if kick:
                     vw = _half_kick(vw, f0, f1, f2, t0, t1, t2, dtfm, dtir)
                 if drift:
-                    Pn[s, 0] = P[s, 0]
-                    Pn[s, 1] = P[s, 1]
-                    Pn[s, 2] = P[s, 2]
-                    Pn[s, 3] = radi
-                    Pn[s, 7] = m
+                    Pn[s, COL_X] = P[s, COL_X]
+                    Pn[s, COL_Y] = P[s, COL_Y]
+                    Pn[s, COL_Z] = P[s, COL_Z]
+                    Pn[s, COL_RADIUS] = radi
+                    Pn[s, COL_MASS] = m
                     for a in range(3):
-                        Pn[s, 4 + a] = vw[a]
-                        Pn[s, 8 + a] = vw[3 + a]
+                        Pn[s, COL_VX + a] = vw[a]
+                        Pn[s, COL_WX + a] = vw[3 + a]
                     vw = _half_kick(vw, f0, f1, f2, t0, t1, t2, dtfm, dtir)
-                    x0 = P[s, 0] + dt * vw[0]
-                    x1 = P[s, 1] + dt * vw[1]
-                    x2 = P[s, 2] + dt * vw[2]
-                    Pw[s, 0] = x0
-                    Pw[s, 1] = x1
-                    Pw[s, 2] = x2
+                    x0 = P[s, COL_X] + dt * vw[0]
+                    x1 = P[s, COL_Y] + dt * vw[1]
+                    x2 = P[s, COL_Z] + dt * vw[2]
+                    Pw[s, COL_X] = x0
+                    Pw[s, COL_Y] = x1
+                    Pw[s, COL_Z] = x2
                     d0 = x0 - x_build[s, 0]
                     d1 = x1 - x_build[s, 1]
                     d2 = x2 - x_build[s, 2]
                     dmax = max(dmax, d0 * d0 + d1 * d1 + d2 * d2)
                 for a in range(3):
-                    Pw[s, 4 + a] = vw[a]
-                    Pw[s, 8 + a] = vw[3 + a]
+                    Pw[s, COL_VX + a] = vw[a]
+                    Pw[s, COL_WX + a] = vw[3 + a]
         elif drift:
-            for a in range(11):
+            for a in range(COL_CODE):  # every column but the code (the last: Pn keeps its own)
                 Pn[s, a] = P[s, a]
         worst[s] = ws
         f[s, 0] = f0
