@@ -60,41 +60,6 @@ def mirror_lists(start, nbr, bounds):
     return mstart, mk, mrow
 
 
-def rank_work(start, nbr, bounds, sphere_weight: float = 1.0) -> np.ndarray:
-    """Each rank's work in a fused step split at ``bounds``: its own list entries, the cross
-    entries it receives (evaluated again by its thread) and ``sphere_weight`` entries for
-    its closing pass (on the 2884-grain bed the pair pass took 17 ns per list entry and the
-    closing pass 15 ns per sphere on one thread, fourteenth session: about one entry each)."""
-    n = start.shape[0] - 1
-    mstart, mk, mrow = mirror_lists(start, nbr, bounds)
-    return np.diff(start).astype(float) + sphere_weight + np.bincount(nbr[mk], minlength=n)
-
-
-def thread_work(start, nbr, bounds, sphere_weight: float = 1.0) -> np.ndarray:
-    """Each thread's :func:`rank_work` summed over its ranks."""
-    c = np.concatenate([[0.0], np.cumsum(rank_work(start, nbr, bounds, sphere_weight))])
-    return np.diff(c[bounds])
-
-
-def balanced_bounds(start, nbr, nchunks: int, sphere_weight: float = 1.0, sweeps: int = 3,
-                    shares=None) -> np.ndarray:
-    """Contiguous rank ranges whose :func:`rank_work` is in proportion to ``shares`` (equal
-    by default; :mod:`discrete.dem.balance` gives a faster thread more).  The received
-    count depends on the split, so the split is refined ``sweeps`` times."""
-    n = start.shape[0] - 1
-    f = np.full(nchunks, 1.0 / nchunks) if shares is None else np.asarray(shares, float) / np.sum(shares)
-    bounds = (np.concatenate([[0.0], np.cumsum(f)]) * n).round().astype(np.int64)
-    bounds[-1] = n
-    for _ in range(sweeps):
-        c = np.concatenate([[0.0], np.cumsum(rank_work(start, nbr, bounds, sphere_weight))])
-        inner = np.searchsorted(c, np.cumsum(f)[:-1] * c[-1], side="left")
-        new = np.concatenate([[0], np.clip(inner, 0, n), [n]]).astype(np.int64)
-        if np.array_equal(new, bounds):
-            break
-        bounds = new
-    return bounds
-
-
 @jit
 def mirror_range(normal, tangential, cohesion, P, nbr, code, shifts, hm, ptab, sigma, rcoh, dt, update, a, b,
                  mk, mrow, fb, tb, uniform, A2, out, kk, mp):

@@ -14,8 +14,6 @@ from . import forces, integrators, neighbours, pairs
 from ._jit import CYCLES_AVAILABLE, use_threads
 from .advance import advance as advance_steps
 from .advance import advance_fused, fused_once
-from .balance import ThreadBalance
-from .mirror import mirror_lists, thread_work
 from .clumps import quat_matrix
 from .contacts import cohesion_law, kernel_arg, normal_law, tangential_law
 from .errors import EnergyBlowUp, ExcessiveOverlap, NaNDetected, TimeStepTooLarge
@@ -23,6 +21,7 @@ from .materials import Interactions
 from .parameters import DEMParameters
 from .record import P_WIDTH
 from .state import FIXED, Particles
+from .threads import ThreadSplit
 from .walls import PlaneWall, close_step, close_step_ranked, wall_arrays, wall_contact_list
 
 _SPHERE_STATE = ("x", "v", "w", "f", "tq", "external_force", "external_torque")
@@ -153,10 +152,9 @@ class DEMModel:
         #: Pn then keeps the step-end positions and velocities the users see
         self.Pn = np.zeros_like(self.P)
         self._ahead = False
-        self._moved = np.zeros(1)
         self._ahead_moved = 0.0
-        self._threads = -1
-        self._balance = None
+        #: the threads' rank ranges and buffers (made before each pass that needs them)
+        self.split = ThreadSplit()
         self._par = use_threads(n)
         if len(self.X):
             self._place()
@@ -202,15 +200,14 @@ class DEMModel:
         if n < 2 or not self._ranked or self._touched or not self._ahead:
             self.step()
             return 1
-        threads = numba.get_num_threads()
-        self._buffers(threads)
+        self._prepare_threads()
         timed = self._par and CYCLES_AVAILABLE
         if timed:
-            n = min(n, self._balance.window)
+            n = min(n, self.split.balance.window)
         lim = self.params.max_overlap_fraction
         k, pair_max, wall_max, self._ahead_moved, t = self._advance_compiled(n, lim, timed)
         if timed:
-            self._rebalance(k)
+            self.split.rebalance(k, self.start, self.nbr)
         if k == 0:           # the list needs a rebuild first
             self.step()
             return 1
@@ -228,32 +225,32 @@ class DEMModel:
     def _advance_compiled(self, n: int, lim: float, timed: bool = False):
         """Up to ``n`` steps in a compiled loop (:mod:`discrete.dem.advance`): one parallel
         region per step when threaded (:mod:`discrete.dem.fused`), the two passes otherwise."""
+        sp = self.split
         common = (self.kn_t, self.kt_t, self.zeta_t, self.mu_t, self.eps_t, self.sigma, self.rcoh, self.dt,
-                  self.bounds, self.blocks, self.fbuf, self.tbuf)
+                  sp.bounds, sp.blocks, sp.fbuf, sp.tbuf)
         loads = (self._uniform_material, self.order, self._external_force, self._external_torque,
                  int(self._loads_used), self.wpoint, self.wnormal, self.wvel, self.wmat, self.whr, self.defined,
-                 self.gravity, self.fr, self.tqr, self.wwr, self.Pn, self.xbr, self._moved)
+                 self.gravity, self.fr, self.tqr, self.wwr, self.Pn, self.xbr, sp.moved)
         laws = (self._normal_arg, self._tangential_arg, self._cohesion_arg)
         tail = (self._ahead_moved, n, (0.5 * self.params.skin) ** 2, lim, self.time)
         if self._par:
-            return advance_fused(*laws, self.P, self._P2, self.start, self.nbr, self.code, self.shifts,
-                                       self.hist, self._hm, self._mstart, self._mk, self._mrow, *common,
-                                       self.worst, self.gamma_t, *loads, self._wmaxs, int(timed), self._cycles,
-                                       *tail)
+            return advance_fused(*laws, self.P, sp.Pw, self.start, self.nbr, self.code, self.shifts, self.hist,
+                                 sp.hm, sp.mstart, sp.mk, sp.mrow, *common, sp.worst, self.gamma_t, *loads, sp.wmaxs,
+                                 int(timed), sp.cycles, *tail)
         return advance_steps(*laws, self.P, self.start, self.nbr, self.code, self.shifts, self.hist,
-                             *common, self.worst, self.gamma_t, *loads, *tail)
+                             *common, sp.worst, self.gamma_t, *loads, *tail)
 
     def _step_ranked(self) -> None:
         if self._touched:
             self._gather()
         self._stale = True
         threads = numba.get_num_threads()
-        self._buffers(threads)
+        self._prepare_threads(threads)
         if self._ahead:        # the first half was done by the last step's closing pass
             moved = self._ahead_moved
         else:
             moved = integrators.ranked_first_half[self._par](self.P, self.fr, self.tqr, self.params.dt, self.xbr,
-                                                             self.bounds)
+                                                             self.split.bounds)
         self._ahead = False
         if moved > (0.5 * self.params.skin) ** 2:
             self._rebuild()
@@ -334,7 +331,7 @@ class DEMModel:
         self.time = float(state["time"])
         self.iteration = int(state["iteration"])
         self.rebuilds = int(state.get("rebuilds", 0))
-        self._threads = -1
+        self.split.invalidate()
         self._pack()
 
     # -- internals ------------------------------------------------------------------------
@@ -380,75 +377,43 @@ class DEMModel:
         self.x_build = self.x.copy()
         self._pack()
         self.rebuilds += 1
-        self._threads = -1
+        self.split.invalidate()
         if self._ranked:
             self._gather()
 
-    def _buffers(self, threads: int | None = None):
-        threads = numba.get_num_threads() if threads is None else threads
-        self._par = use_threads(self.P.shape[0], threads)
-        nt = threads if self._par else 1
-        if nt != self._threads:
-            self._threads = nt
-            n = self.P.shape[0]
-            if nt > 1 and (self._balance is None or self._balance.threads != nt):
-                self._balance = ThreadBalance(threads=nt)
-            self._moved = np.zeros(nt)
-            self.fbuf = np.zeros((nt, n, 3))  # cleared by each thread in the pair pass
-            self.tbuf = np.zeros((nt, n, 3))
-            self.worst = np.zeros((nt, 3))
-            self._wmaxs = np.zeros(nt)
-            self._P2 = np.empty_like(self.P)
-            # threads: ranges balanced for the fused step's mirrored cross entries and the
-            # threads' measured speeds (discrete/dem/balance.py)
-            self._split(self._balance.bounds(self.start, self.nbr) if nt > 1 else
-                        neighbours.chunk_bounds(self.start, nt))
-
-    def _split(self, bounds: np.ndarray) -> None:
-        """Give the threads the rank ranges ``bounds`` (the results do not depend on them)."""
-        self.bounds = bounds
-        self.blocks = neighbours.chunk_blocks(self.start, self.nbr, bounds)
-        self._mstart, self._mk, self._mrow = mirror_lists(self.start, self.nbr, bounds)
-        self._hm = np.zeros((len(self._mk), 3))
-        self._cycles = np.zeros(len(bounds) - 1)   # per thread, since the last look (balance.py)
-        self._work = None
-        if len(bounds) > 2:
-            self._work = thread_work(self.start, self.nbr, bounds)
-            self._balance.restart_window()
-
-    def _rebalance(self, steps: int) -> None:
-        """After ``steps`` timed fused steps: move the split when the threads' speeds ask."""
-        new = self._balance.record(steps, self.start, self.nbr, self.bounds, self._work, self._cycles)
-        if new is not None:
-            self._split(new)
+    def _prepare_threads(self, threads: int | None = None) -> None:
+        """The threads' split and buffers for the current list (:mod:`discrete.dem.threads`),
+        and whether this pass runs the threaded kernels (``threads``: numba's thread count
+        when the caller has it)."""
+        self._par = self.split.prepare(self.P, self.start, self.nbr, threads)
 
     def _forces(self, update: int, kick: int, drift: int = 0, threads: int | None = None):
-        self._buffers(threads)
+        self._prepare_threads(threads)
+        sp = self.split
         if self._ranked and self._par:   # one fused step: the serial results (discrete/dem/fused.py)
             pair_max, wall_max, self._ahead_moved = fused_once(
-                self._normal_arg, self._tangential_arg, self._cohesion_arg, self.P, self._P2, self.start, self.nbr,
-                self.code, self.shifts, self.hist, self._hm, self._mstart, self._mk, self._mrow, self.kn_t,
-                self.kt_t, self.zeta_t, self.mu_t, self.eps_t, self.sigma, self.rcoh, self.dt, self.bounds,
-                self.blocks, self.fbuf, self.tbuf, self.worst, self.gamma_t, self._uniform_material, self.order,
+                self._normal_arg, self._tangential_arg, self._cohesion_arg, self.P, sp.Pw, self.start, self.nbr,
+                self.code, self.shifts, self.hist, sp.hm, sp.mstart, sp.mk, sp.mrow, self.kn_t,
+                self.kt_t, self.zeta_t, self.mu_t, self.eps_t, self.sigma, self.rcoh, self.dt, sp.bounds,
+                sp.blocks, sp.fbuf, sp.tbuf, sp.worst, self.gamma_t, self._uniform_material, self.order,
                 self._external_force, self._external_torque, int(self._loads_used), self.wpoint, self.wnormal,
                 self.wvel, self.wmat, self.whr, self.defined, self.gravity, self.fr, self.tqr, self.wwr, self.Pn,
-                self.xbr, self._moved, self._wmaxs, self._cycles, update, kick, drift)
+                self.xbr, sp.moved, sp.wmaxs, sp.cycles, update, kick, drift)
             self._stale = True
             self._ahead = bool(drift)
             self._check_overlap(pair_max, wall_max)
             return
-        pair_max = pairs.pair_forces[self._par](self._normal_arg, self._tangential_arg, self._cohesion_arg, self.P, self.start,
-                                      self.nbr, self.code, self.shifts, self.hist, self.kn_t, self.kt_t, self.zeta_t,
-                                      self.mu_t, self.eps_t, self.sigma, self.rcoh, self.dt, update, self.bounds,
-                                      self.blocks, self.fbuf, self.tbuf, self.worst, self.gamma_t,
-                                      self._uniform_material)
+        pair_max = pairs.pair_forces[self._par](
+            self._normal_arg, self._tangential_arg, self._cohesion_arg, self.P, self.start, self.nbr, self.code,
+            self.shifts, self.hist, self.kn_t, self.kt_t, self.zeta_t, self.mu_t, self.eps_t, self.sigma, self.rcoh,
+            self.dt, update, sp.bounds, sp.blocks, sp.fbuf, sp.tbuf, sp.worst, self.gamma_t, self._uniform_material)
         if self._ranked:
             wall_max, self._ahead_moved = close_step_ranked[self._par](
-                self._normal_arg, self._tangential_arg, self.fbuf, self.tbuf, self.blocks, self.bounds, self.order,
+                self._normal_arg, self._tangential_arg, sp.fbuf, sp.tbuf, sp.blocks, sp.bounds, self.order,
                 self._external_force, self._external_torque, int(self._loads_used), self.P, self.wpoint,
                 self.wnormal, self.wvel, self.wmat,
                 self.whr, self.kn_t, self.kt_t, self.zeta_t, self.mu_t, self.defined, self.dt, update, self.gravity,
-                kick, self.fr, self.tqr, self.wwr, drift, self.Pn, self.xbr, self._moved)
+                kick, self.fr, self.tqr, self.wwr, drift, self.Pn, self.xbr, sp.moved)
             self._stale = True
             self._ahead = bool(drift)
         else:
@@ -461,8 +426,9 @@ class DEMModel:
             self._raise_overlap()
 
     def _close_step_ids(self, update: int, kick: int) -> float:
+        sp = self.split
         return close_step[self._par](
-            self._normal_arg, self._tangential_arg, self.fbuf, self.tbuf, self.blocks, self.rank, self._external_force,
+            self._normal_arg, self._tangential_arg, sp.fbuf, sp.tbuf, sp.blocks, self.rank, self._external_force,
             self._external_torque, self.x, self.v, self.w, self.radius, self.mass, self.kind, self.immobile,
             self.material, self.wpoint, self.wnormal, self.wvel, self.wmat, self.wall_hist, self.kn_t, self.kt_t,
             self.zeta_t, self.mu_t, self.defined, self.dt, update, self.gravity, kick, self.f, self.tq,
@@ -476,12 +442,13 @@ class DEMModel:
     # -- guards ---------------------------------------------------------------------------
     def _raise_overlap(self):
         lim = self.params.max_overlap_fraction
-        t = int(np.argmax(self.worst[:, 0]))
-        if self.worst[t, 0] > lim:
-            i, j = sorted((int(self.order[int(self.worst[t, 1])]), int(self.order[int(self.worst[t, 2])])))
+        worst = self.split.worst
+        t = int(np.argmax(worst[:, 0]))
+        if worst[t, 0] > lim:
+            i, j = sorted((int(self.order[int(worst[t, 1])]), int(self.order[int(worst[t, 2])])))
             raise ExcessiveOverlap(
-                f"spheres {i} and {j} overlap by {self.worst[t, 0]:.4g} of the smaller radius "
-                f"(limit {lim}) at iteration {self.iteration}", ids=(i, j), fraction=float(self.worst[t, 0]),
+                f"spheres {i} and {j} overlap by {worst[t, 0]:.4g} of the smaller radius "
+                f"(limit {lim}) at iteration {self.iteration}", ids=(i, j), fraction=float(worst[t, 0]),
                 limit=lim, iteration=self.iteration)
         if self.walls:
             i = int(np.argmax(self.wall_worst))

@@ -2,7 +2,7 @@
 the contact law evaluated on batches of contacts.
 
 Threads take contiguous ranges of ranks with about equal work
-(:func:`discrete.dem.mirror.balanced_bounds`) and accumulate into their own force/torque
+(:func:`discrete.dem.balance.balanced_bounds`) and accumulate into their own force/torque
 buffer (no atomics, no races); the buffers are summed (and cleared) in a fixed order, so a
 run is deterministic for a given thread count.
 

@@ -5,8 +5,7 @@ import numba
 import numpy as np
 import pytest
 
-from discrete.dem.balance import ThreadBalance
-from discrete.dem.mirror import thread_work
+from discrete.dem.balance import ThreadBalance, thread_work
 
 from test_fused import REL, _assert_same, _mixed_bed, serial_run  # noqa: F401  (the module-scoped serial run)
 from test_ranked_state import _model
@@ -49,13 +48,13 @@ def test_a_skewed_split_follows_the_serial_run(serial_run):  # noqa: F811
     numba.set_num_threads(2)
     try:
         m = _mixed_bed()
-        m._balance = ThreadBalance(threads=2, tolerance=np.inf)   # the split stays skewed
-        m._balance.speeds = np.array([0.5, 1.5])
-        m._threads = -1
+        m.split.balance = ThreadBalance(threads=2, tolerance=np.inf)   # the split stays skewed
+        m.split.balance.speeds = np.array([0.5, 1.5])
+        m.split.invalidate()
         while m.iteration < serial_run.iteration:
             m.advance(60)
-        share = m.bounds[1] / len(m.x)
-        assert m._par and share < 0.35 and m._balance.moves == 0
+        share = m.split.bounds[1] / len(m.x)
+        assert m._par and share < 0.35 and m.split.balance.moves == 0
     finally:
         numba.set_num_threads(saved)
     _assert_same(m, serial_run, REL)   # bit for bit in a fresh process (test_fused.py)

@@ -13,7 +13,8 @@ import pytest
 from discrete.dem import DEMModel, DEMParameters, Particles, PlaneWall
 from discrete.dem.beds import rain_positions
 from discrete.dem.materials import ContactPair, Interactions, Material
-from discrete.dem.mirror import balanced_bounds, mirror_lists
+from discrete.dem.balance import balanced_bounds
+from discrete.dem.mirror import mirror_lists
 from discrete.dem.neighbours import chunk_bounds
 
 from test_ranked_state import D, _model
@@ -136,7 +137,7 @@ def test_threaded_runs_follow_the_serial_run(serial_run, threads):
     if numba.config.NUMBA_NUM_THREADS < threads:
         pytest.skip(f"needs {threads} numba threads")
     m = _run(threads)
-    assert m._par and len(m._mk) > 50                          # threaded, with cross entries
+    assert m._par and len(m.split.mk) > 50                     # threaded, with cross entries
     assert m.rebuilds == serial_run.rebuilds
     _assert_same(m, serial_run, REL)
 
@@ -160,16 +161,16 @@ for threads in (2, 1):
     numba.set_num_threads(2)
     m = _mixed_bed()
     if threads == 1:   # a skewed split
-        m._balance = ThreadBalance(threads=2, tolerance=np.inf)
-        m._balance.speeds = np.array([0.5, 1.5])
-        m._threads = -1
+        m.split.balance = ThreadBalance(threads=2, tolerance=np.inf)
+        m.split.balance.speeds = np.array([0.5, 1.5])
+        m.split.invalidate()
     while m.iteration < 600:
         m.advance(60)
     assert m._par and m.rebuilds == ref.rebuilds
     _assert_same(m, ref, 0.0)
 s = _run(2, steps=200, stepwise=True)
 _assert_same(s, _run(1, steps=200), 0.0)
-print("bit for bit", m.bounds)
+print("bit for bit", m.split.bounds)
 """
 
 
