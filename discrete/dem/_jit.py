@@ -63,10 +63,9 @@ def use_threads(n_spheres: int, threads: int | None = None) -> bool:
 def serial_max(a):
     """The largest element of a 1-d array, by a plain loop.  In a ``parallel=True`` kernel,
     ``a.max()`` (and ``np.zeros``) become parallel regions of their own: a region launch and a
-    meeting of the threads each, several per step in the DEM's threaded kernels until the
-    seventeenth session (an empty region with three such maxima took about 9 us on two
-    threads, with none 2 us).  Called as a function compiled without ``parallel``, it stays
-    a loop in the calling thread."""
+    meeting of the threads each (an empty region with three such maxima took about 9 us on
+    two threads, without them 2 us).  Called as a function compiled without ``parallel``, it
+    stays a loop in the calling thread."""
     m = a[0]
     for i in range(1, a.shape[0]):
         m = max(m, a[i])

@@ -60,7 +60,7 @@ def settle(model, *, tolerance=1e-7, check_every=200, min_time=0.0, max_time=10.
 
     ``exclude_rattlers``: leave out of ``KE`` the free spheres with fewer than two sphere
     contacts (rattlers: they carry no load; on a flat floor such a grain can roll for seconds,
-    since this contact law has no rolling resistance, spec section 1), as long as none of
+    since this contact law has no rolling resistance), as long as none of
     them lies higher along ``-g`` than the highest load-bearing sphere (a grain still falling
     onto the bed is not a rattler)."""
     mobile = ~model.immobile

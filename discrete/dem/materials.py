@@ -45,7 +45,7 @@ class ContactPair:
         Coulomb coefficient ``mu_p`` >= 0.
     cohesion_energy
         well depth ``epsilon`` (J) of the Lennard-Jones overlay for this pair (0: none);
-        the spec default when cohesion is on is ``2e-9``.
+        typically ``2e-9`` when cohesion is on.
     """
 
     kn: float

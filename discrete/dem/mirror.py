@@ -88,7 +88,7 @@ def _gather_mirror(P, nbr, code, shifts, hm, mk, mrow, a, b, rcsq, coh, nm, unif
     their mirror slots ``q`` in ``kk``; returns the count.  A copy of that loop body rather
     than a shared per-entry helper: written through one (returning the row's values as a
     tuple), this pass took 49-54 us for the settled bed's 482 cross entries against 18-19 us
-    (one thread, seventeenth session), and the pair pass a third more."""
+    (one thread), and the pair pass a third more."""
     n = 0
     for q in range(a, b):
         k = mk[q]

@@ -68,7 +68,7 @@ def cell_slots(ncell) -> np.ndarray:
     (24 d x 8 d) 38 of 91 blocks of the two-thread split were written by both threads,
     against 12 with slabs; a two-thread step took 2-3 % less (146.7 -> 144.3 and
     171.8 -> 167.6 us, interleaved) and 5 % less on the 20 188-grain bed (932 -> 883 us),
-    one thread the same (eleventh session)."""
+    one thread the same."""
     ncell = tuple(int(v) for v in ncell)
     a = int(np.argmax(ncell))
     rest = tuple(ncell[b] for b in range(3) if b != a)

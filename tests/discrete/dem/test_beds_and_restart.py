@@ -51,9 +51,9 @@ def test_poured_bed_packing_fraction_and_reload(tmp_path):
     lx = ly = 8 * D
     model = poured_bed(400, lx, ly, dt=8e-6)
     # rattlers (fewer than two sphere contacts) are left out of the rest test: on the flat
-    # floor one can roll for seconds (no rolling resistance in this law); a pour measured on
-    # an AMD EPYC host kept 3 of them rolling at 0.7 mm/s, KE 5.6e-6 of N m g d, while the
-    # load-bearing grains were at 1.7e-11
+    # floor one can roll for seconds (no rolling resistance in this law), and how many do
+    # depends on the processor's round-off: in one pour 3 of them kept rolling at 0.7 mm/s,
+    # KE 5.6e-6 of N m g d, while the load-bearing grains were at 1.7e-11
     sim = settle(model, tolerance=1e-6, check_every=250, min_time=0.1, max_time=2.0,
                  exclude_rattlers=True)
     assert sim.stop_reason == "settled"

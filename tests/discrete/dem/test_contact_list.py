@@ -36,8 +36,9 @@ def test_virial_of_a_bed_at_rest_balances_its_weight():
     sum_c (f (x) l)_zz = -g sum_i m_i (z_i - z_floor), wall contacts branching to their contact
     points; and the floor carries the weight.  Holds for a bed at rest to the residual of its
     motion.  A rattler (a grain alone on the floor: no rolling resistance) can roll on for
-    seconds and knock the bed's grains now and then, as one did in this bed with the slab cell
-    order of the eleventh session (the floor force then swung by +-0.4 % of the weight), so
+    seconds and knock the bed's grains now and then, as one does in this bed with the slab cell
+    order of :func:`discrete.dem.neighbours.cell_slots` (the floor force then swings by +-0.4 %
+    of the weight), so
     the settling test leaves rattlers out and the identities are checked on averages over
     20 samples 50 steps apart (0.4 ms per gap, four times the contact time)."""
     lx = ly = 5 * D

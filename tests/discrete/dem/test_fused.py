@@ -116,10 +116,10 @@ def serial_run():
 
 #: the sum order makes a threaded run the serial run bit for bit.  That holds in a process whose
 #: numba compiled only this bed's kernels (the subprocess test below).  In a pytest process
-#: whose cache was filled by the coupling tests first, forces differed by 1e-17-1e-16 relative
-#: between the serial and the threaded runs (seventeenth session; it needs the pair and
-#: mirror kernels compiled after the others, cause not found): the in-process tests hold that
-#: residue to 1e-12 relative
+#: whose cache was filled by the coupling tests first, forces can differ by 1e-17-1e-16 relative
+#: between the serial and the threaded runs (it needs the pair and mirror kernels compiled
+#: after the others; the cause is not known): the in-process tests hold that residue to 1e-12
+#: relative
 REL = 1e-12
 
 
