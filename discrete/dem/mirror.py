@@ -23,7 +23,9 @@ import numpy as np
 
 from ._jit import jit, jit_inline
 from .forces import pair_meff
-from .pairs import BATCH, _contacts, kn_rows
+from .pairs import (BATCH, A_DELX, A_DELY, A_DELZ, A_H0, A_H1, A_H2, A_MEFF, A_RADSUM, A_RSQ, A_VR1, A_VR2, A_VR3,
+                    A_WS1, A_WS2, A_WS3, OUT_FX, OUT_FY, OUT_FZ, OUT_S0, OUT_S1, OUT_S2, OUT_T1, OUT_T2, OUT_T3,
+                    _contacts, kn_rows)
 from .pieces import cohesion_active
 from .record import (COL_CODE, COL_MASS, COL_RADIUS, COL_VX, COL_VY, COL_VZ, COL_WX, COL_WY, COL_WZ, COL_X, COL_Y,
                      COL_Z)
@@ -102,25 +104,25 @@ def _gather_mirror(P, nbr, code, shifts, hm, mk, mrow, a, b, rcsq, coh, nm, unif
         rsq = delx * delx + dely * dely + delz * delz
         radj = P[j, COL_RADIUS]
         radsum = radi + radj
-        A[0, n] = delx
-        A[1, n] = dely
-        A[2, n] = delz
-        A[3, n] = rsq
-        A[4, n] = radsum
-        A[5, n] = P[row, COL_VX] - P[j, COL_VX]
-        A[6, n] = P[row, COL_VY] - P[j, COL_VY]
-        A[7, n] = P[row, COL_VZ] - P[j, COL_VZ]
-        A[8, n] = radi * P[row, COL_WX] + radj * P[j, COL_WX]
-        A[9, n] = radi * P[row, COL_WY] + radj * P[j, COL_WY]
-        A[10, n] = radi * P[row, COL_WZ] + radj * P[j, COL_WZ]
+        A[A_DELX, n] = delx
+        A[A_DELY, n] = dely
+        A[A_DELZ, n] = delz
+        A[A_RSQ, n] = rsq
+        A[A_RADSUM, n] = radsum
+        A[A_VR1, n] = P[row, COL_VX] - P[j, COL_VX]
+        A[A_VR2, n] = P[row, COL_VY] - P[j, COL_VY]
+        A[A_VR3, n] = P[row, COL_VZ] - P[j, COL_VZ]
+        A[A_WS1, n] = radi * P[row, COL_WX] + radj * P[j, COL_WX]
+        A[A_WS2, n] = radi * P[row, COL_WY] + radj * P[j, COL_WY]
+        A[A_WS3, n] = radi * P[row, COL_WZ] + radj * P[j, COL_WZ]
         if uniform < 0:
             ci = int(P[row, COL_CODE])
             cj = int(P[j, COL_CODE])
-            A[11, n] = pair_meff(P[row, COL_MASS], P[j, COL_MASS], ci & 1, cj & 1)
+            A[A_MEFF, n] = pair_meff(P[row, COL_MASS], P[j, COL_MASS], ci & 1, cj & 1)
             mp[n] = (ci >> 1) * nm + (cj >> 1)
-        A[12, n] = hm[q, 0]
-        A[13, n] = hm[q, 1]
-        A[14, n] = hm[q, 2]
+        A[A_H0, n] = hm[q, 0]
+        A[A_H1, n] = hm[q, 1]
+        A[A_H2, n] = hm[q, 2]
         hm[q, 0] = 0.0
         hm[q, 1] = 0.0
         hm[q, 2] = 0.0
@@ -140,15 +142,15 @@ def _scatter_mirror(P, nbr, mk, hm, n, kk, out, fb, tb):
         q = kk[m]
         j = nbr[mk[q]]
         radj = P[j, COL_RADIUS]
-        hm[q, 0] = out[7 * BATCH + m]
-        hm[q, 1] = out[8 * BATCH + m]
-        hm[q, 2] = out[9 * BATCH + m]
-        tb[j, 0] -= radj * out[3 * BATCH + m]
-        tb[j, 1] -= radj * out[4 * BATCH + m]
-        tb[j, 2] -= radj * out[5 * BATCH + m]
-        fb[j, 0] -= out[m]
-        fb[j, 1] -= out[BATCH + m]
-        fb[j, 2] -= out[2 * BATCH + m]
+        hm[q, 0] = out[OUT_S0 * BATCH + m]
+        hm[q, 1] = out[OUT_S1 * BATCH + m]
+        hm[q, 2] = out[OUT_S2 * BATCH + m]
+        tb[j, 0] -= radj * out[OUT_T1 * BATCH + m]
+        tb[j, 1] -= radj * out[OUT_T2 * BATCH + m]
+        tb[j, 2] -= radj * out[OUT_T3 * BATCH + m]
+        fb[j, 0] -= out[OUT_FX * BATCH + m]
+        fb[j, 1] -= out[OUT_FY * BATCH + m]
+        fb[j, 2] -= out[OUT_FZ * BATCH + m]
 
 
 @jit

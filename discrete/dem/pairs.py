@@ -32,8 +32,18 @@ from .record import (COL_CODE, COL_MASS, COL_RADIUS, COL_VX, COL_VY, COL_VZ, COL
 #: multiple of 512 (4 KiB), since rows 4 KiB apart alias in the CPU's store-to-load check
 #: (at 512 the gather phase ran 30 % slower)
 BATCH = 520
-#: rows of the batch input ``A`` and output ``out`` arrays (see :func:`_gather`, :func:`_contacts`)
+#: rows of the batch input ``A`` (:func:`_gather`): the branch ``del`` from the partner, its
+#: square ``rsq``, the radius sum, ``vr = v_i - v_j``, ``ws = r_i w_i + r_j w_j``, the effective
+#: mass, the tangential history, then the material pair's constants in the row order of
+#: :func:`pair_table`
+A_DELX, A_DELY, A_DELZ, A_RSQ, A_RADSUM = 0, 1, 2, 3, 4
+A_VR1, A_VR2, A_VR3, A_WS1, A_WS2, A_WS3, A_MEFF = 5, 6, 7, 8, 9, 10, 11
+A_H0, A_H1, A_H2 = 12, 13, 14
+A_KN, A_KT, A_ZETA, A_MU, A_GAMMA, A_EPS = 15, 16, 17, 18, 19, 20
 A_ROWS = 21
+#: rows of the batch output ``out`` (:func:`_contacts`): the force, ``tor`` (see
+#: :func:`discrete.dem.forces.contact_core`), the overlap and the new tangential history
+OUT_FX, OUT_FY, OUT_FZ, OUT_T1, OUT_T2, OUT_T3, OUT_OVERLAP, OUT_S0, OUT_S1, OUT_S2 = 0, 1, 2, 3, 4, 5, 6, 7, 8, 9
 OUT_ROWS = 10
 
 
@@ -135,14 +145,14 @@ def kn_rows(ptab):
 
 @jit_inline
 def _fill_constants(A, ptab, q, meff):
-    """Every batch slot's effective mass and material-pair constants (rows 11, 15-20) when
-    they are the same for every contact."""
+    """Every batch slot's effective mass and material-pair constants (rows ``A_MEFF`` and
+    ``A_KN`` to ``A_EPS``) when they are the same for every contact."""
     for m in range(BATCH):
-        A[11, m] = meff
+        A[A_MEFF, m] = meff
         for c in range(6):
-            A[15 + c, m] = ptab[c, q]
-        if A[19, m] <= 0.0:
-            A[19, m] = 2.0 * A[17, m] * math.sqrt(A[15, m] / meff)
+            A[A_KN + c, m] = ptab[c, q]
+        if A[A_GAMMA, m] <= 0.0:
+            A[A_GAMMA, m] = 2.0 * A[A_ZETA, m] * math.sqrt(A[A_KN, m] / meff)
 
 
 @jit_inline
@@ -191,23 +201,23 @@ def _gather(cohesion, P, start, nbr, code, shifts, hist, rcoh, nm, uniform, i, k
             radj = P[j, COL_RADIUS]
             radsum = radi + radj
             cj = int(P[j, COL_CODE])
-            A[0, n] = delx
-            A[1, n] = dely
-            A[2, n] = delz
-            A[3, n] = rsq
-            A[4, n] = radsum
-            A[5, n] = vi0 - P[j, COL_VX]
-            A[6, n] = vi1 - P[j, COL_VY]
-            A[7, n] = vi2 - P[j, COL_VZ]
-            A[8, n] = wi0 + radj * P[j, COL_WX]
-            A[9, n] = wi1 + radj * P[j, COL_WY]
-            A[10, n] = wi2 + radj * P[j, COL_WZ]
+            A[A_DELX, n] = delx
+            A[A_DELY, n] = dely
+            A[A_DELZ, n] = delz
+            A[A_RSQ, n] = rsq
+            A[A_RADSUM, n] = radsum
+            A[A_VR1, n] = vi0 - P[j, COL_VX]
+            A[A_VR2, n] = vi1 - P[j, COL_VY]
+            A[A_VR3, n] = vi2 - P[j, COL_VZ]
+            A[A_WS1, n] = wi0 + radj * P[j, COL_WX]
+            A[A_WS2, n] = wi1 + radj * P[j, COL_WY]
+            A[A_WS3, n] = wi2 + radj * P[j, COL_WZ]
             if uniform < 0:
-                A[11, n] = pair_meff(mi, P[j, COL_MASS], ci & 1, cj & 1)
+                A[A_MEFF, n] = pair_meff(mi, P[j, COL_MASS], ci & 1, cj & 1)
                 mp[n] = (ci >> 1) * nm + (cj >> 1)
-            A[12, n] = hist[k, 0]
-            A[13, n] = hist[k, 1]
-            A[14, n] = hist[k, 2]
+            A[A_H0, n] = hist[k, 0]
+            A[A_H1, n] = hist[k, 1]
+            A[A_H2, n] = hist[k, 2]
             hist[k, 0] = 0.0
             hist[k, 1] = 0.0
             hist[k, 2] = 0.0
@@ -232,22 +242,23 @@ def _contacts(normal, tangential, cohesion, n, A, mp, ptab, uniform, sigma, rcoh
     for m in range(n if uniform < 0 else 0):  # each contact's constants: a gather, kept apart
         q = mp[m]
         for c in range(6):
-            A[(15 + c) * BATCH + m] = ptab[c * nq + q]
-        if A[19 * BATCH + m] <= 0.0:  # damping rate not known per material pair (unequal masses)
-            A[19 * BATCH + m] = 2.0 * A[17 * BATCH + m] * math.sqrt(A[15 * BATCH + m] / A[11 * BATCH + m])
+            A[(A_KN + c) * BATCH + m] = ptab[c * nq + q]
+        if A[A_GAMMA * BATCH + m] <= 0.0:  # damping rate not known per material pair (unequal masses)
+            A[A_GAMMA * BATCH + m] = 2.0 * A[A_ZETA * BATCH + m] * math.sqrt(A[A_KN * BATCH + m]
+                                                                             / A[A_MEFF * BATCH + m])
     for m in range(n):
-        delx = A[m]
-        dely = A[BATCH + m]
-        delz = A[2 * BATCH + m]
-        rsq = A[3 * BATCH + m]
-        radsum = A[4 * BATCH + m]
+        delx = A[A_DELX * BATCH + m]
+        dely = A[A_DELY * BATCH + m]
+        delz = A[A_DELZ * BATCH + m]
+        rsq = A[A_RSQ * BATCH + m]
+        radsum = A[A_RADSUM * BATCH + m]
         r = math.sqrt(rsq)
         overlap = radsum - r
         fx, fy, fz, t1, t2, t3, fnm, s0, s1, s2 = contact_core(
-            normal, tangential, A[12 * BATCH + m], A[13 * BATCH + m], A[14 * BATCH + m], delx, dely, delz,
-            rsq, r, overlap, A[5 * BATCH + m], A[6 * BATCH + m], A[7 * BATCH + m], A[8 * BATCH + m],
-            A[9 * BATCH + m], A[10 * BATCH + m], A[11 * BATCH + m], A[15 * BATCH + m], A[16 * BATCH + m],
-            A[17 * BATCH + m], A[18 * BATCH + m], dt, update, A[19 * BATCH + m])
+            normal, tangential, A[A_H0 * BATCH + m], A[A_H1 * BATCH + m], A[A_H2 * BATCH + m], delx, dely, delz,
+            rsq, r, overlap, A[A_VR1 * BATCH + m], A[A_VR2 * BATCH + m], A[A_VR3 * BATCH + m], A[A_WS1 * BATCH + m],
+            A[A_WS2 * BATCH + m], A[A_WS3 * BATCH + m], A[A_MEFF * BATCH + m], A[A_KN * BATCH + m], A[A_KT * BATCH + m],
+            A[A_ZETA * BATCH + m], A[A_MU * BATCH + m], dt, update, A[A_GAMMA * BATCH + m])
         if coh:
             if rsq >= radsum * radsum:  # a cohesive pair apart: no contact force, no history
                 fx = 0.0
@@ -259,22 +270,22 @@ def _contacts(normal, tangential, cohesion, n, A, mp, ptab, uniform, sigma, rcoh
                 s0 = 0.0
                 s1 = 0.0
                 s2 = 0.0
-            eps = A[20 * BATCH + m]
+            eps = A[A_EPS * BATCH + m]
             if rsq < rcsq and eps > 0.0:
                 fc = cohesion_force(cohesion, r, eps, sigma, rcoh) / r
                 fx += delx * fc
                 fy += dely * fc
                 fz += delz * fc
-        out[m] = fx
-        out[BATCH + m] = fy
-        out[2 * BATCH + m] = fz
-        out[3 * BATCH + m] = t1
-        out[4 * BATCH + m] = t2
-        out[5 * BATCH + m] = t3
-        out[6 * BATCH + m] = overlap
-        out[7 * BATCH + m] = s0
-        out[8 * BATCH + m] = s1
-        out[9 * BATCH + m] = s2
+        out[OUT_FX * BATCH + m] = fx
+        out[OUT_FY * BATCH + m] = fy
+        out[OUT_FZ * BATCH + m] = fz
+        out[OUT_T1 * BATCH + m] = t1
+        out[OUT_T2 * BATCH + m] = t2
+        out[OUT_T3 * BATCH + m] = t3
+        out[OUT_OVERLAP * BATCH + m] = overlap
+        out[OUT_S0 * BATCH + m] = s0
+        out[OUT_S1 * BATCH + m] = s1
+        out[OUT_S2 * BATCH + m] = s2
 
 
 @jit_inline
@@ -297,21 +308,21 @@ def _scatter(P, nbr, hist, n, kk, ii, out, fb, tb, worst):
         k = kk[m]
         j = nbr[k]
         radj = P[j, COL_RADIUS]
-        hist[k, 0] = out[7 * BATCH + m]
-        hist[k, 1] = out[8 * BATCH + m]
-        hist[k, 2] = out[9 * BATCH + m]
-        overlap = out[6 * BATCH + m]
+        hist[k, 0] = out[OUT_S0 * BATCH + m]
+        hist[k, 1] = out[OUT_S1 * BATCH + m]
+        hist[k, 2] = out[OUT_S2 * BATCH + m]
+        overlap = out[OUT_OVERLAP * BATCH + m]
         rmin = min(radi, radj)
         if overlap > wr * rmin:
             wr = overlap / rmin
             ws = i
             wp = j
-        fx = out[m]
-        fy = out[BATCH + m]
-        fz = out[2 * BATCH + m]
-        t1 = out[3 * BATCH + m]
-        t2 = out[4 * BATCH + m]
-        t3 = out[5 * BATCH + m]
+        fx = out[OUT_FX * BATCH + m]
+        fy = out[OUT_FY * BATCH + m]
+        fz = out[OUT_FZ * BATCH + m]
+        t1 = out[OUT_T1 * BATCH + m]
+        t2 = out[OUT_T2 * BATCH + m]
+        t3 = out[OUT_T3 * BATCH + m]
         txi -= radi * t1
         tyi -= radi * t2
         tzi -= radi * t3
