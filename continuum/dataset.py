@@ -69,8 +69,8 @@ VARIABLES: dict[str, tuple[str, str]] = {
     "wall_time": ("s", "wall-clock time of the solve"),
     "creep_decay_length": ("1", "decay length of u_s below the bed surface, in grain "
                            "diameters (NaN where the bed does not creep)"),
-    "static_bed_thickness": ("1", "thickness of the static bed above the fixed base, in "
-                             "grain diameters"),
+    "sub_yield_bed_thickness": ("1", "thickness of the bed above the fixed base whose stress "
+                                "ratio is below the yield value mu_1, in grain diameters"),
     "valid": ("1", "1 if the solution is inside the model's range, 0 if not "
               "(validity_reason says why)"),
     "validity_reason": ("1", "why the solution is outside the model's range (empty if valid)"),

@@ -27,7 +27,7 @@ from continuum.parameters import Channel, Fluid, Grains
 
 SCALARS = ("tau_star", "q_star", "water_depth", "bed_surface", "residual_solid_momentum",
            "residual_fluid_momentum", "inventory_error", "newton_iterations", "march_steps",
-           "wall_time", "creep_decay_length", "static_bed_thickness", "valid")
+           "wall_time", "creep_decay_length", "sub_yield_bed_thickness", "valid")
 
 
 def _solve_chunk(task: dict[str, Any]) -> list[dict[str, Any]]:

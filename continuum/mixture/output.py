@@ -92,9 +92,9 @@ def profile_dataset(disc: Discretisation, x: np.ndarray, diag: Diagnostics, *,
         "march_rejected_steps": diag.march_rejected, "outer_iterations": diag.outer_iterations,
         "wall_time": diag.wall_time,
     }
-    thickness = float(disc.z_faces[disc.n_static]) / d
+    thickness = sub_yield_thickness(ds["mu"].values, disc.dz, pr.rheology.mu_1) / d
     valid, reason = validity(thickness)
-    attrs.update(static_bed_thickness=thickness, valid=int(valid), validity_reason=reason)
+    attrs.update(sub_yield_bed_thickness=thickness, valid=int(valid), validity_reason=reason)
     attrs.update(physical_residuals(disc, x))
     for prefix, obj in (("grains", pr.grains), ("fluid", pr.fluid), ("channel", pr.channel),
                         ("rheology", pr.rheology), ("turbulence", pr.turbulence)):
@@ -104,25 +104,36 @@ def profile_dataset(disc: Discretisation, x: np.ndarray, diag: Diagnostics, *,
                           history=history, attrs=attrs)
 
 
-#: the least static bed between the fixed base and the mobile layer, in grain diameters, for a
-#: solution to describe bedload over an erodible bed
-MIN_STATIC_BED = 1.0
+#: the least bed below the yield stress ratio between the fixed base and the mobile layer,
+#: in grain diameters, for a solution to describe bedload over an erodible bed
+MIN_SUB_YIELD_BED = 1.0
 
 
-def validity(static_bed_thickness: float) -> tuple[bool, str]:
+def sub_yield_thickness(mu: np.ndarray, dz: float, mu_1: float) -> float:
+    """Thickness [m] of the layer above the fixed base in which the stress ratio ``mu`` (on
+    cells of height ``dz``, from the base up) stays below the yield value ``mu_1``: the
+    static bed of the local rule, the creeping bed of the NGF rule."""
+    above = np.flatnonzero(~(np.asarray(mu) < mu_1))
+    return float((above[0] if above.size else len(mu)) * dz)
+
+
+def validity(sub_yield_bed_thickness: float) -> tuple[bool, str]:
     """Whether a steady state is inside the model's range, and why not.
 
     The WWF column holds a finite inventory of sediment on a fixed no-slip base.  Once the
-    mobile layer reaches to within :data:`MIN_STATIC_BED` grain diameters of the base (the
-    whole bed moving, at high Shields numbers most of it suspended), ``q*`` is set by the
-    inventory (``bed_diameters``) and the base rather than by the flow: the solution is no
-    longer the transport of an erodible bed.
+    yielding layer reaches to within :data:`MIN_SUB_YIELD_BED` grain diameters of the base
+    (the whole bed moving, at high Shields numbers most of it suspended), ``q*`` is set by
+    the inventory (``bed_diameters``) and the base rather than by the flow: the solution is
+    no longer the transport of an erodible bed.  The thickness is that of the bed below the
+    yield stress ratio (:func:`sub_yield_thickness`), so the test means the same for the
+    local and the NGF flow rule.
     """
-    if static_bed_thickness < MIN_STATIC_BED:
-        return False, (f"the static bed is {static_bed_thickness:.2g} d thick (less than "
-                       f"{MIN_STATIC_BED:g} d): the mobile layer reaches the fixed base, so q* "
-                       "is limited by the sediment inventory, not by the flow; give a deeper "
-                       "bed (bed_diameters, --bed) or a lower Shields number")
+    if sub_yield_bed_thickness < MIN_SUB_YIELD_BED:
+        return False, (f"the bed below the yield stress ratio (mu < mu_1) is "
+                       f"{sub_yield_bed_thickness:.2g} d thick (less than "
+                       f"{MIN_SUB_YIELD_BED:g} d): the yielding layer reaches the fixed base, "
+                       "so q* is limited by the sediment inventory, not by the flow; give a "
+                       "deeper bed (bed_diameters, --bed) or a lower Shields number")
     return True, ""
 
 
