@@ -15,7 +15,7 @@ How the pages are read (at collection time, so an edited page is tested as it st
   - ``grainflow ARGS`` runs as ``python -m validation.cli ARGS`` with this interpreter and
     must exit with status 0;
   - ``pip ...``, ``python -m pytest ...`` and ``pytest ...`` lines are skipped (installing,
-    and the suite itself);
+    and the suite itself); ``A && B`` is the command ``A``, then ``B``;
   - ``python -m validation.benchmarks.NAME ARGS`` lines are tests of their own (below);
   - any other line fails the test: the harness would otherwise skip it unseen.
 
@@ -101,8 +101,10 @@ def toml_files(page_blocks_: list[Block]) -> dict[str, str]:
 
 
 def command_lines(text: str) -> list[str]:
-    """The logical lines of a bash block: continuations joined, blank and comment lines
-    dropped."""
+    """The commands of a bash block: continuations joined, blank and comment lines dropped,
+    and a line ``A && B`` taken as the command ``A`` then ``B`` (as the shell runs it: ``B``
+    only once ``A`` succeeded, so ``pip install . && grainflow transport`` tests the
+    transport)."""
     out, cur = [], ""
     for raw in text.splitlines():
         if raw.rstrip().endswith("\\"):
@@ -114,7 +116,7 @@ def command_lines(text: str) -> list[str]:
         cur = ""
     if cur.strip():
         out.append(cur.strip())
-    return out
+    return [part.strip() for line in out for part in line.split(" && ") if part.strip()]
 
 
 def classify(line: str) -> tuple[str, list[str]]:
