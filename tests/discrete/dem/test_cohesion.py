@@ -8,7 +8,7 @@ from discrete.dem import COHESION_LAWS, ContactPair, DEMModel, Interactions, Mat
 from discrete.dem.contacts import cohesion_law, lj_energy
 from dem_helpers import params
 
-# the wheel bed of locomotion.md section 2
+# a cohesive wheel-test bed: 0.635 mm glass beads with Lennard-Jones cohesion
 DM = 0.635e-3
 RHO = 2500.0
 EPS = 2e-9
