@@ -2,7 +2,9 @@
 physics, the comparison with the continuum, restart identity and parameter checks.
 
 The tiny run (183 grains, d/dx = 4, 0.04 s of flow) is made once per module (about 30-40 s
-on one core, plus the numba compile on a cold cache)."""
+on one core, plus the numba compile on a cold cache), on the flat floor (the override
+``floor="flat"``; the tests of its profiles were set on that bed).  The default rough floor
+has its own pour and short run (``test_rough_floor_...``)."""
 import math
 
 import numpy as np
@@ -13,16 +15,17 @@ from validation.cases import CASES
 from validation.cases import wwf_bedload as W
 
 D = 5e-3
+FLAT = dict(floor="flat")
 
 
 @pytest.fixture(scope="module")
 def bed():
-    return W.pour_bed(W.parameters("tiny"))
+    return W.pour_bed(W.parameters("tiny", **FLAT))
 
 
 @pytest.fixture(scope="module")
 def tiny(bed):
-    return W.run("tiny", bed=bed)
+    return W.run("tiny", bed=bed, **FLAT)
 
 
 @pytest.fixture(scope="module")
@@ -148,7 +151,7 @@ def test_plot_writes_png(tiny, tmp_path):
 
 
 def test_restart_is_bit_identical(bed, tmp_path):
-    kw = dict(bed=bed, t_end=0.002, sample_every=10)
+    kw = dict(bed=bed, t_end=0.002, sample_every=10, **FLAT)
     straight = W.run("tiny", **kw)
     ck = tmp_path / "half.ckpt"
     W.run("tiny", checkpoint=ck, stop_iteration=70, **kw)
@@ -160,8 +163,8 @@ def test_restart_is_bit_identical(bed, tmp_path):
 
 
 def test_reference_speed_sets_the_fluid_step(bed):
-    a = W.build("tiny", bed=bed).case
-    b = W.build("tiny", bed=bed, u_ref_over_u_star=6.0).case
+    a = W.build("tiny", bed=bed, **FLAT).case
+    b = W.build("tiny", bed=bed, u_ref_over_u_star=6.0, **FLAT).case
     assert a["u_ref"] == pytest.approx(12.0 * a["u_star"])
     assert b["dt_fluid"] == pytest.approx(2.0 * a["dt_fluid"], rel=1e-12)
     assert b["tau"] - 0.5 == pytest.approx(2.0 * (a["tau"] - 0.5), rel=1e-9)
@@ -170,17 +173,17 @@ def test_reference_speed_sets_the_fluid_step(bed):
 def test_les_filter_is_a_fixed_length_unless_c_s_is_given(bed):
     """C_s dx = 0.27 x 0.5 mm at every resolution by default (the flume calibration); an explicit
     ``smagorinsky`` fixes C_s; both are recorded; a length not below dx is refused."""
-    a = W.build("tiny", bed=bed).case
-    b = W.build("tiny", bed=bed, d_over_dx=5).case
+    a = W.build("tiny", bed=bed, **FLAT).case
+    b = W.build("tiny", bed=bed, d_over_dx=5, **FLAT).case
     for c in (a, b):
         assert c["smagorinsky"] * c["dx"] == pytest.approx(0.27 * 0.5e-3, rel=1e-12)
     assert a["smagorinsky"] == pytest.approx(0.27 * 0.5e-3 / (D / 4), rel=1e-12)
-    fixed = W.build("tiny", bed=bed, smagorinsky=0.2).case
+    fixed = W.build("tiny", bed=bed, smagorinsky=0.2, **FLAT).case
     assert fixed["smagorinsky"] == 0.2 and fixed["smagorinsky_length"] == pytest.approx(
         0.2 * D / 4, rel=1e-12)
     assert W.smagorinsky_constant(W.parameters("full"), D / 10) == pytest.approx(0.27)
     with pytest.raises(ValueError, match="smagorinsky_length = 0.002 m: must be below"):
-        W.build("tiny", bed=bed, smagorinsky_length=2e-3)
+        W.build("tiny", bed=bed, smagorinsky_length=2e-3, **FLAT)
     with pytest.raises(ValueError, match="smagorinsky = 1.5: must be None"):
         W.parameters("tiny", smagorinsky=1.5)
 
@@ -203,17 +206,44 @@ def test_initial_perturbation_has_the_requested_rms_and_no_mean():
     assert not initial_perturbation((3, 4, 4, 40), z_rel, d, 0.0, seed=6).any()
 
 
-def test_rough_floor_bed_rests_on_fixed_grains_and_resumes(tmp_path):
+def _volume_above(z, r, z0=0.0):
+    """Volume of spheres (centre heights ``z``, radius ``r``) above the plane ``z0`` (caps by hand)."""
+    h = np.clip(np.asarray(z) - z0 + r, 0.0, 2 * r)
+    return float(np.sum(math.pi * h ** 2 * (3 * r - h) / 3))
+
+
+def test_the_floor_is_rough_by_default_and_flat_with_side_walls():
+    assert W.BED_OPTIONS["floor"] == "rough" and W.parameters("tiny")["floor"] == "rough"
+    assert W.parameters("compact")["floor"] == W.parameters("full")["floor"] == "rough"
+    assert W.parameters("tiny", floor="flat")["floor"] == "flat"
+    # side walls: the fixed layer is periodic across the span, so flat by default ...
+    assert W.parameters("tiny", sides="navier_slip")["floor"] == "flat"
+    # ... and rough is refused (it would cut the walls)
+    with pytest.raises(ValueError, match="floor = 'rough' with sides = 'navier_slip'"):
+        W.parameters("tiny", sides="navier_slip", floor="rough")
     with pytest.raises(ValueError, match="floor = 'bumpy': must be one of"):
         W.parameters("tiny", floor="bumpy")
-    bed = W.pour_bed(W.parameters("tiny", floor="rough"))
-    f = bed["floor_x"]
+
+
+def test_rough_floor_bed_rests_on_fixed_grains_and_resumes(bed, tmp_path):
+    rough = W.pour_bed(W.parameters("tiny"))                 # the default floor
+    f, x = rough["floor_x"], rough["x"]
     cover = len(f) * math.pi / 4 / (8 * 4)           # random sequential addition jams near 0.55
     assert 0.45 < cover < 0.56 and np.all(f[:, 2] == 0.0)
-    assert bed["x"][:, 2].min() > 0.0                  # the poured grains lie on the floor grains
+    assert x[:, 2].min() > 0.0                         # the poured grains lie on the floor grains
+    # not through the floor: no free grain overlaps a fixed one (or the plane half a
+    # diameter below their centres) by more than a tenth of its radius
+    box = np.array([8 * D, 4 * D])
+    sep = x[:, None, :2] - f[None, :, :2]
+    sep = (sep + box / 2) % box - box / 2
+    gap = np.sqrt((sep ** 2).sum(-1) + (x[:, None, 2] - f[None, :, 2]) ** 2) - D
+    assert gap.min() > -0.1 * D / 2
+    assert (x[:, 2] - D / 2).min() > -0.5 * D
     with pytest.raises(ValueError, match="floor = 'flat' but the bed brings"):
-        W.build("tiny", bed=bed)
-    kw = dict(bed=bed, t_end=0.001, sample_every=10, floor="rough")
+        W.build("tiny", bed=rough, floor="flat")
+    with pytest.raises(ValueError, match="floor = 'rough' but the bed brings no floor grains"):
+        W.build("tiny", bed=bed)                      # the module's flat bed, default floor
+    kw = dict(bed=rough, t_end=0.001, sample_every=10)
     straight = W.run("tiny", **kw)
     ck = tmp_path / "rough.ckpt"
     W.run("tiny", checkpoint=ck, stop_iteration=35, **kw)
@@ -222,11 +252,19 @@ def test_rough_floor_bed_rests_on_fixed_grains_and_resumes(tmp_path):
     assert np.array_equal(resumed["phi"].values, straight["phi"].values, equal_nan=True)
     # the fixed grains are part of the bed's packing: phi is nonzero just above their centres
     z, phi = straight["z"].values, straight["phi"].values
-    shift = straight.attrs["bed_shift"]
+    a = straight.attrs
+    shift = a["bed_shift"]
     near = (z > shift) & (z < shift + 0.4 * D)
     assert near.any() and np.nanmin(phi[near]) > 0.2
-    assert straight.attrs["floor"] == "rough"
-
+    assert a["floor"] == "rough"
+    # grain count conserved: the column integral of phi is the volume of the grains above the
+    # lattice floor z = 0 (free and fixed grains both reach below it), here from the poured
+    # positions raised by the shift, so to 1e-6 (the lowest free grains, partly below z = 0,
+    # move a little in the run; one grain lost would be 5e-3)
+    vol = np.sum(phi * np.diff(a["bin_edges"])) * a["domain_length"] * a["domain_width"]
+    want = _volume_above(x[:, 2] + shift, D / 2) + _volume_above(f[:, 2] + shift, D / 2)
+    assert math.isclose(vol, want, rel_tol=1e-6)
+    assert want < (len(x) + len(f)) * math.pi / 6 * D ** 3
 
 
 def test_creep_case_runs_on_the_tiny_bed(tiny, tmp_path):

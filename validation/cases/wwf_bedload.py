@@ -5,15 +5,18 @@ Set-up (bed-aligned frame: ``x`` downstream, ``y`` span, ``z`` bed-normal up)
 ---------------------------------------------------------------------------
 * Periodic in ``x`` and ``y``; box ``L x W`` (``24 d x 8 d`` at full size).
 * Bed: ``n_grains`` monodisperse spheres (2884 at full size, as in the reference thesis; at a
-  packing of 0.6 that is a bed about 13 d deep), poured by the DEM alone
-  onto a **flat frictional plane** (DEM ``PlaneWall``, grain-wall contact = grain-grain
-  contact, ``mu_p`` of the group): the bed is 10+ grains deep, the floor never sees the
-  transport layer.  The fluid floor is a no-slip (half-way bounce-back) wall at ``z = 0``.
-  ``floor = "rough"`` (an override) pours it instead onto a layer of fixed grains
-  (``discrete.dem.beds.floor_layer``, centres on the floor, the plane half a diameter
-  below them): the flat floor layers the small compact bed up to its surface
-  (``validation.studies.bed_layering``; a rough floor halves that).  The fixed grains are
-  mapped onto the lattice as resting solids and stay in the homogenised profiles.
+  packing of 0.6 that is a bed about 13 d deep), poured by the DEM alone onto a **rough
+  floor** (``floor = "rough"``, the default): a layer of fixed grains
+  (``discrete.dem.beds.floor_layer``: random sequential addition, centres on the floor)
+  over a frictional DEM plane half a diameter below them (grain-wall contact = grain-grain
+  contact, ``mu_p`` of the group).  The fixed grains are mapped onto the lattice as resting
+  solids and stay in the homogenised profiles.  ``floor = "flat"`` (an override, and the
+  default with side walls, which the span-periodic fixed layer would cut) pours onto the
+  plane alone.  The flat plane layers the bottom of the bed (its packing oscillation near
+  the floor is twice the rough floor's); in the top 2 d both floors give the same packing
+  (``validation.studies.bed_layering``, docs/wwf_bedload.md).  The bed is 5-13 d deep: the
+  floor never sees the transport layer.  The fluid floor is a no-slip (half-way
+  bounce-back) wall at ``z = 0``.
 * Pour: dry, from a loose lattice (``discrete.dem.beds.rain_positions``), under the
   **buoyant** bed-normal gravity ``(1 - rho_f/rho_s) g cos(theta)`` (no drag): the settled
   bed then holds the contact overlaps of its submerged weight, which is what the coupled
@@ -147,9 +150,11 @@ FLUID_OPTIONS = dict(collision="bgk", magic=3.0 / 16.0, smagorinsky=None,
                      smagorinsky_length=SMAGORINSKY_LENGTH,
                      perturbation=0.0, pressure_reference="surrounding", initial_profile=None,
                      initial_state=None, u_ref_over_u_star=U_REF_OVER_U_STAR)
-#: bed options (overridable): the DEM floor under the poured bed; the span-wise sides
-#: (periodic, or frictional DEM walls with Navier-slip fluid walls: the narrow flume)
-BED_OPTIONS = dict(floor="flat", sides="periodic")
+#: bed options (overridable): the DEM floor under the poured bed (``rough``: a layer of
+#: fixed grains; with side walls the default is ``flat``, see :func:`parameters`); the
+#: span-wise sides (periodic, or frictional DEM walls with Navier-slip fluid walls: the
+#: narrow flume)
+BED_OPTIONS = dict(floor="rough", sides="periodic")
 FLOORS = ("flat", "rough")
 SIDES = ("periodic", "navier_slip")
 SIDE_FRICTION = 0.45    # grain-side wall friction (the reference thesis)
@@ -165,11 +170,18 @@ def _check_choice(name, value, allowed):
 
 def parameters(preset="tiny", group="base", tau_star=DEFAULT_TAU_STAR, **overrides) -> dict:
     """The merged preset + group parameters, validated (raises ``ValueError`` naming the
-    parameter, its value and the allowed range)."""
+    parameter, its value and the allowed range).
+
+    The floor is ``rough`` unless given, except with side walls (``sides`` not periodic):
+    there it is ``flat``, and ``rough`` is refused, because the fixed layer
+    (``discrete.dem.beds.floor_layer``) is drawn periodic across the span and would cut the
+    walls."""
     _check_choice("preset", preset, PRESETS)
     _check_choice("group", group, GROUPS)
     p = merge_overrides({**PRESETS[preset], **GROUPS[group], **FLUID_OPTIONS, **BED_OPTIONS},
                         overrides)
+    if "floor" not in overrides and p["sides"] != "periodic":
+        p["floor"] = "flat"
     lo, hi = TAU_STAR_RANGE
     if not (isinstance(tau_star, (int, float)) and math.isfinite(tau_star)
             and lo <= tau_star <= hi):
@@ -198,6 +210,9 @@ def parameters(preset="tiny", group="base", tau_star=DEFAULT_TAU_STAR, **overrid
                          f"{p['initial_state']!r}: give at most one")
     _check_choice("floor", p["floor"], FLOORS)
     _check_choice("sides", p["sides"], SIDES)
+    if p["floor"] == "rough" and p["sides"] != "periodic":
+        raise ValueError(f"floor = 'rough' with sides = {p['sides']!r}: the fixed floor layer is "
+                         "periodic across the span; use floor = 'flat' with side walls")
     p.update(preset=preset, group=group, tau_star=float(tau_star))
     return p
 
@@ -282,7 +297,7 @@ def pour_bed(p, *, progress=False) -> dict:
     lx, ly = p["lx"] * d, p["ly"] * d
     r = np.full(int(p["n_grains"]), d / 2)
     rng = np.random.default_rng(p["seed"])
-    rough = p.get("floor", "flat") == "rough"
+    rough = p.get("floor", BED_OPTIONS["floor"]) == "rough"
     x0 = rain_positions(r, (0, 0, 0), (lx, ly, 1e3), (1.2 if rough else 0.6) * d, rng=rng, gap=0.15)
     floor_x = floor_layer(rng, lx, ly, d) if rough else np.zeros((0, 3))
     _, th = _gravity(p["slope"])
@@ -342,6 +357,9 @@ def build(preset="tiny", tau_star=DEFAULT_TAU_STAR, group="base", *, bed: dict |
     floor_x = np.array(bed.get("floor_x", np.zeros((0, 3))), float).reshape(-1, 3)
     if len(floor_x) and p["floor"] != "rough":
         raise ValueError(f"floor = {p['floor']!r} but the bed brings {len(floor_x)} floor grains")
+    if not len(floor_x) and p["floor"] == "rough":
+        raise ValueError("floor = 'rough' but the bed brings no floor grains (its floor_x): a bed "
+                         "poured on the flat floor needs floor = 'flat'")
     radius = np.array(bed["radius"], float)
     z_b0 = settled_surface(x, radius, d, lx, ly)
     depth = water_depth(p["tau_star"], slope=S, diameter=d, rho_s=p["rho_s"])
