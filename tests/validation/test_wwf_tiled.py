@@ -59,6 +59,7 @@ def test_tiled_flow_carries_on_as_the_source(source):
     depending on the bed.)"""
     st = load_checkpoint(source)
     src = W.build("tiny", bed={"x": st["run_setup_x"], "radius": st["run_setup_radius"],
+                               "floor_x": st["run_setup_floor_x"],
                                "pour_time": 0.0, "pour_wall_time": 0.0})
     src.set_state(st)
     tiled = W.build("tiny", initial_state=source, lx=16, n_grains=2 * N_SRC)
@@ -73,7 +74,7 @@ def test_tiled_flow_carries_on_as_the_source(source):
     scale = np.nanmax(np.abs(u))
     assert np.nanmax(np.abs(u[:, :nx] - u[:, nx:])) < 1e-9 * scale
     assert np.nanmax(np.abs(u[:, :nx] - one.coupled.lbm.fields()[1])) < 1e-9 * scale
-    np.testing.assert_allclose(tiled.coupled.dem.x[:N_SRC], one.coupled.dem.x, rtol=0,
+    np.testing.assert_allclose(tiled.coupled.dem.x[:N_SRC], one.coupled.dem.x[:N_SRC], rtol=0,
                                atol=1e-12)
     u_src, u_one = _plane_mean_u(src.coupled.lbm), _plane_mean_u(one.coupled.lbm)
     assert np.nanmax(np.abs(u_src - u0)) > 1e-3 * scale      # the flow did change
