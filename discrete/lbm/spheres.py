@@ -27,8 +27,8 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from discrete.lbm.kernels import _U, JIT, _CX, _CY, _CZ, _OPPI as _OPP, _W, _shift as _step, \
-    node_density, node_density_xyz, slot_xyz
+from discrete.lbm.kernels import _U, JIT, _CX, _CY, _CZ, _OPPI as _OPP, _W, SHIFTED, SWAPPED, \
+    _shift as _step, node_density, slot_xyz
 from discrete.lbm.links import _IC, _wrap, lever_xyz
 
 
@@ -92,9 +92,35 @@ def _mirror_in(i, n, layer, periodic):
 
 
 @nb.njit(inline="always", **JIT)
-def _upstream(f, lay, k, q, ix, iy, iz, owner, shape, layer, periodic, centres, vel, omega,
+def _slot_offset(q, k, lay, n, dk):
+    """:func:`~discrete.lbm.kernels.slot` of node ``k`` whose neighbour ``k + dk[q]`` does
+    not wrap (no index decoding)."""
+    if lay == SHIFTED:
+        return q * n + k + dk[q]
+    if lay == SWAPPED:
+        return _OPP[q] * n + k
+    return q * n + k
+
+
+@nb.njit(inline="always", **JIT)
+def _covered_upstream(q, p0, p1, p2, o, fq, shape, periodic, centres, vel, omega, rho):
+    """``f_q^c`` standing in for the upstream node ``(p0, p1, p2)`` of owner ``o`` (not
+    fluid): the equilibrium at sphere ``o``'s surface velocity there, or ``fq`` in a
+    wall's node."""
+    if o >= 0:
+        rx = _wrap(p0 - centres[o, 0], shape[0], periodic[0])
+        ry = _wrap(p1 - centres[o, 1], shape[1], periodic[1])
+        rz = _wrap(p2 - centres[o, 2], shape[2], periodic[2])
+        ux, uy, uz = _surface_velocity(o, rx, ry, rz, vel, omega)
+        return _feq(q, rho, ux, uy, uz)
+    return fq
+
+
+@nb.njit(inline="always", **JIT)
+def _upstream(f, lay, q, ix, iy, iz, fq, owner, shape, layer, periodic, centres, vel, omega,
               rho):
-    """``f_q^c`` at ``x_ff = x_f - c_q`` with the near-contact fallbacks."""
+    """``f_q^c`` at ``x_ff = x_f - c_q`` with the near-contact fallbacks (``fq``:
+    ``f_q^c(x_f)``, taken where ``x_ff`` is a wall's node)."""
     nx, ny, nz = shape[0], shape[1], shape[2]
     p0 = _mirror_in(ix - _IC[q, 0], nx, layer[0], periodic[0])
     p1 = _mirror_in(iy - _IC[q, 1], ny, layer[1], periodic[1])
@@ -103,13 +129,7 @@ def _upstream(f, lay, k, q, ix, iy, iz, owner, shape, layer, periodic, centres, 
     o = owner[kk]
     if o == -1:
         return f[slot_xyz(q, p0, p1, p2, lay, nx, ny, nz)]
-    if o >= 0:
-        rx = _wrap(p0 - centres[o, 0], nx, periodic[0])
-        ry = _wrap(p1 - centres[o, 1], ny, periodic[1])
-        rz = _wrap(p2 - centres[o, 2], nz, periodic[2])
-        ux, uy, uz = _surface_velocity(o, rx, ry, rz, vel, omega)
-        return _feq(q, rho, ux, uy, uz)
-    return f[slot_xyz(q, ix, iy, iz, lay, nx, ny, nz)]
+    return _covered_upstream(q, p0, p1, p2, o, fq, shape, periodic, centres, vel, omega, rho)
 
 
 #: columns of the per-sphere link sums of :func:`apply_sphere_links`
@@ -151,40 +171,82 @@ def apply_sphere_links(f, lay, shape, layer, periodic, owner, node, dirs, delta,
     columns at zero (they are needed only where the fluid-traction stress is sampled, and
     cost a sixth of the pass)."""
     nx, ny, nz = shape[0], shape[1], shape[2]
+    n = nx * ny * nz
     nt = bounds.size - 1
+    dk = np.empty(19, np.int64)       # flat offset of x + c_q (no wrap)
+    for q in range(19):
+        dk[q] = (_IC[q, 0] * ny + _IC[q, 1]) * nz + _IC[q, 2]
     for t in nb.prange(nt):
         out = buf[t]
         out[:, :] = 0.0
+        fl = np.empty(19)             # the populations f_i^c of the present node
         last = -1
+        row_lo = row_hi = 0           # the nodes [row_lo, row_hi) of the present row
         rho = 0.0
         ix = iy = iz = 0
+        inner = False
         for m in range(bounds[t], bounds[t + 1]):
             k = node[m]
             q = dirs[m]
             qb = _OPP[q]
             s = _U(sphere[m])       # (unsigned: its indexing carries no negative-wrap code)
             d = delta[m]
-            if k != last:             # the links are in node order: decode a node once
-                iz = k % nz
-                iy = (k // nz) % ny
-                ix = k // (ny * nz)
-                rho = node_density_xyz(f, ix, iy, iz, lay, nx, ny, nz)
+            if k != last:             # the links are in node order: read a node once
+                if k >= row_hi or k < row_lo:   # (a new row: the only divisions)
+                    row = k // nz
+                    ix = row // ny
+                    iy = row - ix * ny
+                    row_lo = row * nz
+                    row_hi = row_lo + nz
+                iz = k - row_lo
+                # two nodes or more from every face of the array: no neighbour or
+                # upstream node wraps or is mirrored, their flat indices are offsets
+                inner = (1 < ix < nx - 2) and (1 < iy < ny - 2) and (1 < iz < nz - 2)
+                rho = 0.0
+                if inner:
+                    for i in range(19):
+                        v = f[_slot_offset(i, k, lay, n, dk)]
+                        fl[i] = v
+                        rho += v
+                else:
+                    for i in range(19):
+                        v = f[slot_xyz(i, ix, iy, iz, lay, nx, ny, nz)]
+                        fl[i] = v
+                        rho += v
                 last = k
             rx, ry, rz = lever_xyz(ix, iy, iz, q, d, s, centres, shape, periodic)
             ux, uy, uz = _surface_velocity(s, rx, ry, rz, vel, omega)
             mov = 6.0 * _W[q] * rho * (_CX[q] * ux + _CY[q] * uy + _CZ[q] * uz)
-            fq = f[slot_xyz(q, ix, iy, iz, lay, nx, ny, nz)]
+            fq = fl[q]
             if d < 0.5:
-                fff = _upstream(f, lay, k, q, ix, iy, iz, owner, shape, layer, periodic,
-                                centres, vel, omega, rho)
+                if inner:
+                    kk = k - dk[q]
+                    o = owner[kk]
+                    if o == -1:
+                        fff = f[_slot_offset(q, kk, lay, n, dk)]
+                    else:
+                        fff = _covered_upstream(q, ix - _IC[q, 0], iy - _IC[q, 1],
+                                                iz - _IC[q, 2], o, fq, shape, periodic,
+                                                centres, vel, omega, rho)
+                else:
+                    fff = _upstream(f, lay, q, ix, iy, iz, fq, owner, shape, layer, periodic,
+                                    centres, vel, omega, rho)
                 fnew = 2.0 * d * fq + (1.0 - 2.0 * d) * fff - mov
             else:
-                fnew = (fq + (2.0 * d - 1.0) * f[slot_xyz(qb, ix, iy, iz, lay, nx, ny, nz)]
-                        - mov) / (2.0 * d)
-            xs = _step(ix, _IC[q, 0], nx)
-            ys = _step(iy, _IC[q, 1], ny)
-            zs = _step(iz, _IC[q, 2], nz)
-            f[slot_xyz(qb, xs, ys, zs, lay, nx, ny, nz)] = fnew
+                fnew = (fq + (2.0 * d - 1.0) * fl[qb] - mov) / (2.0 * d)
+            # the ghost slot: f_qbar^c of the solid neighbour x_s = x_f + c_q, which the
+            # layouts keep at (qbar, x_s) (identity), (q, x_s) (swapped) or
+            # (qbar, x_s + c_qbar) = (qbar, x_f) (shifted)
+            if lay == SHIFTED:
+                g = qb * n + k
+            else:
+                if inner:
+                    ks = k + dk[q]
+                else:
+                    ks = ((_step(ix, _IC[q, 0], nx) * ny + _step(iy, _IC[q, 1], ny)) * nz
+                          + _step(iz, _IC[q, 2], nz))
+                g = (q if lay == SWAPPED else qb) * n + ks
+            f[g] = fnew
             fx = _CX[q] * (fq + fnew) - ux * (fq - fnew)
             fy = _CY[q] * (fq + fnew) - uy * (fq - fnew)
             fz = _CZ[q] * (fq + fnew) - uz * (fq - fnew)
