@@ -120,6 +120,26 @@ def test_config_file_errors(content, names, tmp_path, capsys):
     assert not out.exists()
 
 
+@pytest.mark.parametrize("command, wrong_type", [
+    ("transport", ('bed = "10"', "a number")),
+    ("profile", ('resolution = true', "a number")),
+    ("creep", ('top = [1, 2]', "a number")),
+    ("validate", ('preset = 3', "a string")),
+])
+def test_every_subcommand_checks_its_config_file(command, wrong_type, forcing, tmp_path, capsys):
+    base = {"transport": [], "profile": ["--tau-star", "0.085"],
+            "creep": ["--forcing", str(forcing)], "validate": ["wwf_bedload"]}[command]
+    cfg = tmp_path / "c.toml"
+    line, expected = wrong_type
+    for content, names in ((f"[{command}]\n{line}\n", [line.split()[0], expected]),
+                           (f"[{command}]\noverwrite = \"yes\"\n", ["'overwrite'", "boolean"]),
+                           ("[nosuch]\nx = 1\n", ["[nosuch]", command])):
+        cfg.write_text(content)
+        assert main([command, *base, "--config", str(cfg), "-o", str(tmp_path / "o.nc")]) == 2
+        _one_error_line(capsys, *names)
+    assert not (tmp_path / "o.nc").exists()
+
+
 def test_string_boolean_never_overwrites(tmp_path, capsys):
     out = tmp_path / "p.nc"
     out.write_text("earlier results")
