@@ -153,8 +153,10 @@ def decay_fits(z, u_s, fluidity, mu, *, window, diameter, rheology, ngf) -> dict
     """Exponential fits of ``u_s`` and of the fluidity over ``window = (z_min, z_max)``, and
     the closed-form ``xi(mu)`` range there, as dataset attributes."""
     lo, hi = window
-    top = z[-1] + 0.5 * (z[-1] - z[-2])
-    if not 0.0 <= lo < hi <= top:
+    dz = float(z[-1] - z[-2])
+    top = float(z[-1]) + 0.5 * dz
+    # the top rebuilt from the cell centres differs from the column's by round-off
+    if not 0.0 <= lo < hi <= top + 1e-9 * dz:
         raise ValueError(f"fit_window = ({lo!r}, {hi!r}): must satisfy 0 <= z_min < z_max <= "
                          f"top = {top!r} m")
     win = (z >= lo) & (z <= hi)
