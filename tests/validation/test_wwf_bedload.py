@@ -376,3 +376,11 @@ def test_initial_profile_errors(tmp_path):
     xr.Dataset({"phi": ("z", np.zeros(3))}, coords={"z": ("z", np.arange(3.0))}).to_netcdf(bad)
     with pytest.raises(ValueError, match="lacks u_f, z_rel, attribute u_star"):
         developed_profile(str(bad), np.zeros(2), 0.05)
+
+
+def test_a_run_is_a_loadable_reference_dataset(tiny, tmp_path):
+    from continuum.dataset import write_dataset
+    from validation import reference
+    write_dataset(tiny, tmp_path / "wwf_tiny.nc")
+    ds = reference.load("wwf_tiny", directory=tmp_path)
+    assert ds.attrs["case"] == "wwf_bedload" and ds.sizes["time"] == tiny.sizes["time"]
